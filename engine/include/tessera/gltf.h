@@ -1,0 +1,34 @@
+// Loading glTF 2.0 files (.gltf with external or base64 data, .glb) into a Scene.
+//
+// What is read: the default scene (else scene 0), the node hierarchy (matrix or T*R*S),
+// meshes reused by several nodes (one Instance each); primitive modes TRIANGLES,
+// TRIANGLE_STRIP and TRIANGLE_FAN (points and lines are skipped with a warning); u8/u16/u32
+// or no indices; interleaved buffers; normalized integer attributes; POSITION, NORMAL,
+// TANGENT, TEXCOORD_0/1, COLOR_0; baseColorFactor / baseColorTexture with its sampler,
+// doubleSided, alphaMode / alphaCutoff, normalTexture. Primitives without normals get
+// generateNormals() with the crease angle of the options.
+// What is not: cameras, lights (KHR_lights_punctual), animation, skins, morph targets.
+// A file that requires an extension tessera does not implement fails, naming it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "tessera/scene.h"
+
+namespace tessera {
+
+struct GltfLoadOptions {
+  float crease_degrees = 60.0f;  // for primitives without normals
+  // Colour mode the scene will be rendered in: decides how sRGB mip chains are averaged
+  // (Texture::mips_in_linear_light). Match RenderOptions::srgb.
+  bool srgb = true;
+};
+
+// Loads `path` into *out (replacing its contents). Warnings (skipped primitives, ignored
+// features) are appended to *warnings when non-null. On error *out is left empty and the
+// message names the file and what is wrong. Never throws.
+Status loadGltf(const std::string& path, const GltfLoadOptions& options, Scene* out,
+                std::vector<std::string>* warnings = nullptr);
+
+}  // namespace tessera

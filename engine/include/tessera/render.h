@@ -1,0 +1,97 @@
+// Rendering a Scene into a framebuffer that the caller owns.
+//
+// Conventions (D3D11/Vulkan rasterization rules, GL clip space):
+// - Row 0 of the framebuffer is the top of the image. Pixel centres are at (x + 0.5, y + 0.5).
+// - Vertices snap to 1/256 pixel; the top-left fill rule makes shared edges watertight.
+// - Depth is 32-bit float in [0, 1] (GL's -1..1 clip z mapped to 0..1), test LESS, cleared to 1.
+// - Triangles are drawn in submission order: instances in order, primitives in order,
+//   triangles in index order; opaque and masked materials first, then blended ones.
+// - The colour buffer is cleared to (0, 0, 0, 255).
+// Every path, instruction set and thread count produces the same bytes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "tessera/scene.h"
+
+namespace tessera {
+
+enum class Shading : uint8_t {
+  kFlat,     // lighting once per face: face normal at the centroid
+  kGouraud,  // lighting at the vertices, D and S interpolated
+  kPhong,    // normal interpolated, lighting per pixel
+};
+
+enum class CullMode : uint8_t {
+  kAuto,  // per material: back faces culled unless doubleSided
+  kBack,  // cull back faces of every material
+  kNone,  // draw both sides of every material
+};
+
+enum class FilterOverride : uint8_t {
+  kFile,       // each texture's own sampler filters
+  kNearest,    // nearest texel of level 0
+  kBilinear,   // bilinear on level 0
+  kTrilinear,  // bilinear on the two nearest mip levels, blended
+};
+
+enum class RenderPath : uint8_t { kReference };
+
+struct PhongParams {
+  float ka = 0.1f;
+  float kd = 0.8f;
+  float ks = 0.5f;
+  float shininess = 32.0f;
+};
+
+struct RenderOptions {
+  Shading shading = Shading::kPhong;
+  CullMode cull = CullMode::kAuto;
+  FilterOverride filter = FilterOverride::kFile;
+  // Force REPEAT on both axes and trilinear filtering (unless `filter` says otherwise) on
+  // every texture: the llvmpipe peer's default.
+  bool force_repeat_trilinear = false;
+  // sRGB-correct colour: sRGB textures decoded to linear, lighting in linear, output encoded
+  // to sRGB. false: no conversion anywhere (texel bytes / 255 used as they are).
+  bool srgb = true;
+  PhongParams phong;
+  RenderPath path = RenderPath::kReference;
+  // Debugging and tests: when non-null, a width*height array (row-major, top row first)
+  // incremented once for every pixel a triangle covers, before the depth test.
+  uint32_t* coverage_count = nullptr;
+};
+
+enum class PixelFormat : uint8_t { kRGBA8, kBGRA8 };
+
+// A framebuffer in the caller's memory. The renderer writes every pixel of it.
+struct FramebufferView {
+  uint8_t* color = nullptr;      // height rows of row_stride bytes; may not be null
+  int width = 0;                 // 1..16384
+  int height = 0;                // 1..16384
+  size_t row_stride = 0;         // bytes, >= 4 * width
+  PixelFormat format = PixelFormat::kRGBA8;
+  float* depth = nullptr;        // optional: width*height floats, written when non-null
+  size_t depth_row_stride = 0;   // bytes, >= 4 * width (when depth is non-null)
+};
+
+struct RenderStats {
+  uint64_t triangles_in = 0;       // triangles submitted
+  uint64_t triangles_culled = 0;   // back-facing, degenerate, non-finite or off-screen
+  uint64_t triangles_clipped = 0;  // crossing the near/far plane or the guard band
+  uint64_t triangles_drawn = 0;    // after clipping (one input may become several)
+  uint64_t pixels_shaded = 0;      // fragments that passed the depth test
+  double milliseconds = 0.0;
+};
+
+// Clears and draws the scene seen by `camera` into `fb`. Aspect ratio = width / height.
+// Returns an error (and writes nothing) for an invalid framebuffer, camera or scene
+// reference (e.g. an index out of range); never throws. `stats` may be null.
+// Allocates per-call scratch memory proportional to the scene's vertex count.
+Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
+              const FramebufferView& fb, RenderStats* stats = nullptr);
+
+// Writes an RGBA8 framebuffer view as an 8-bit RGBA PNG. Returns an error naming the path.
+Status writePng(const char* path, const FramebufferView& fb);
+
+}  // namespace tessera

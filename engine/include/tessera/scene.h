@@ -1,0 +1,163 @@
+// tessera scene model: what a frame is made of, independent of any file format.
+//
+// Conventions: right-handed world space, y up, glTF units; counter-clockwise triangles (as
+// seen from outside) are front faces; matrices are glm column-major; colours are linear RGB
+// unless said otherwise. A Scene is plain data: fill it from glTF (gltf.h) or directly from
+// your own arrays, then render it (render.h). Rendering only reads it, so one Scene may be
+// rendered from several threads at once as long as nobody modifies it meanwhile.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace tessera {
+
+// Outcome of a call that can fail on bad input: ok, or a message naming the cause.
+struct Status {
+  std::string error;  // empty when ok
+  bool ok() const { return error.empty(); }
+  static Status success() { return {}; }
+  static Status failure(std::string message) { return {std::move(message)}; }
+};
+
+enum class Wrap : uint8_t { kRepeat, kClampToEdge, kMirroredRepeat };
+enum class MipFilter : uint8_t { kNone, kNearest, kLinear };
+
+// How a texture is read (glTF sampler semantics, which are GL's).
+struct Sampler {
+  Wrap wrap_s = Wrap::kRepeat;
+  Wrap wrap_t = Wrap::kRepeat;
+  bool mag_linear = true;           // magnification: bilinear (true) or nearest
+  bool min_linear = true;           // minification within a mip level
+  MipFilter mip = MipFilter::kLinear;  // between mip levels (kLinear + min_linear = trilinear)
+};
+
+// An RGBA8 image with its mip chain. Level 0 is the image (row 0 = uv v 0, glTF's
+// convention); level k+1 is the 2x2 box filter of level k (odd sizes: the last row/column is
+// averaged in; sizes round down, down to 1x1). Build textures with makeTexture().
+struct MipLevel {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgba;  // width * height * 4 bytes
+};
+
+struct Texture {
+  std::string name;
+  // True when the RGB bytes are sRGB-encoded colour (glTF base colour). Sampling decodes them
+  // to linear light in sRGB colour mode; in linear mode (RenderOptions::srgb == false) bytes
+  // are used as they are. Alpha is always linear.
+  bool srgb = true;
+  // True when the mip chain was averaged in linear light (sRGB textures in sRGB colour mode);
+  // false when the bytes were averaged as they are (the GL rule for RGBA8 textures).
+  bool mips_in_linear_light = true;
+  std::vector<MipLevel> levels;
+};
+
+// Builds a Texture from width*height RGBA8 pixels (copied), with its whole mip chain.
+// average_in_linear_light: average sRGB texels in linear light (ignored when !srgb).
+// Returns an error for empty or oversized (> 32768) images or a short pixel array.
+Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
+                   bool average_in_linear_light, std::string name, Texture* out);
+
+struct TextureRef {
+  int texture = -1;  // index into Scene::textures, -1 = none
+  int texcoord = 0;  // 0 = uv0, 1 = uv1
+  Sampler sampler;
+};
+
+enum class AlphaMode : uint8_t { kOpaque, kMask, kBlend };
+
+struct Material {
+  std::string name;
+  glm::vec4 base_color{1.0f};  // linear RGBA factor
+  TextureRef base_color_texture;
+  TextureRef normal_texture;    // loaded, not yet used for shading
+  float normal_scale = 1.0f;
+  bool double_sided = false;    // false: back faces are culled (CullMode::kAuto)
+  AlphaMode alpha_mode = AlphaMode::kOpaque;
+  float alpha_cutoff = 0.5f;    // kMask: fragments with alpha < cutoff are discarded
+};
+
+// A triangle list. Every attribute array is either empty or has one entry per vertex.
+struct Primitive {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;    // empty: generateNormals() fills them (gltf.h does)
+  std::vector<glm::vec4> tangents;   // xyz + handedness w
+  std::vector<glm::vec2> uv0, uv1;
+  std::vector<glm::vec4> colors;     // linear RGBA vertex colours
+  std::vector<uint32_t> indices;     // 3 per triangle
+  int material = -1;                 // index into Scene::materials, -1 = default material
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<Primitive> primitives;
+};
+
+// One placement of a mesh in the world (a glTF node with a mesh).
+struct Instance {
+  int mesh = -1;
+  glm::mat4 world{1.0f};
+};
+
+enum class LightType : uint8_t { kPoint, kDirectional };
+
+struct Light {
+  LightType type = LightType::kPoint;
+  glm::vec3 position{0.0f};            // kPoint: world position
+  glm::vec3 direction{0.0f, 0.0f, 1.0f};  // kDirectional: towards the light (normalised at render)
+  glm::vec3 color{1.0f};               // Ip, linear RGB (intensity folded in)
+  glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // c1, c2, c3: f_att = min(1, 1/(c1 + c2 d + c3 d^2))
+};
+
+struct Camera {
+  glm::vec3 eye{0.0f, 0.0f, 3.0f};
+  glm::vec3 target{0.0f};
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  float fovy_degrees = 45.0f;  // vertical field of view
+  float znear = 0.03f;         // 0 < znear < zfar
+  float zfar = 30.0f;
+  // When true, `view` and `projection` (GL clip space) are used instead of the fields above,
+  // which are then ignored; the eye used for lighting is inverse(view)'s translation.
+  bool use_matrices = false;
+  glm::mat4 view{1.0f};
+  glm::mat4 projection{1.0f};
+};
+
+struct Scene {
+  std::vector<Texture> textures;
+  std::vector<Material> materials;
+  std::vector<Mesh> meshes;
+  std::vector<Instance> instances;  // drawn in this order (submission order)
+  std::vector<Light> lights;
+  glm::vec3 ambient{1.0f};          // Ia
+};
+
+// World-space bounding box of every drawn vertex; false when the scene draws nothing.
+bool sceneBounds(const Scene& scene, glm::vec3* lo, glm::vec3* hi);
+
+// The auto camera of the llvmpipe peer (shared/peer/README.md): bounding sphere of the drawn
+// vertices fitted to the vertical fov, looking down -z from +z; near = dist/100, far = dist*10.
+Camera frameScene(const Scene& scene, float fovy_degrees = 45.0f);
+
+// Vertex normals for a primitive that has none: per vertex, the normalised area-weighted sum
+// of the incident face normals — but only of faces within crease_degrees of each other, so
+// vertices on a hard edge are split (one copy per smooth group). 180 = fully smooth.
+// Attributes of split vertices are copied. Degenerate faces contribute nothing.
+void generateNormals(Primitive& prim, float crease_degrees = 60.0f);
+
+// Built-in scenes (made in code, no files needed).
+// The default demo: textured and untextured objects on a ground plane, two lights, hard and
+// smooth edges — the course's local illumination pipeline at a glance. *camera (optional)
+// receives the view it was composed for.
+Scene makeDemoScene(Camera* camera = nullptr);
+// The llvmpipe peer's procedural scenes, vertex for vertex: UV sphere of N x N segments
+// (N >= 3) and N x N quad grid (N >= 1), both with the 1024x512 checkerboard texture, whose
+// mips are averaged in linear light when srgb_mips (match RenderOptions::srgb).
+Scene makePeerSphere(int n, bool srgb_mips = true);
+Scene makePeerGrid(int n, bool srgb_mips = true);
+
+}  // namespace tessera

@@ -1,0 +1,92 @@
+// Clipping in homogeneous clip space (GL conventions: -w <= z <= w inside).
+//
+// Near and far are real clip planes. x and y are clipped only against the guard band, far
+// outside the viewport, so that almost no triangle is cut there but no vertex can leave the
+// 16.8 fixed-point range. A last plane keeps w strictly positive for projections that
+// do not guarantee it. Sutherland-Hodgman, one plane at a time, only for the planes that
+// some vertex violates.
+#include "pipeline.h"
+
+namespace tessera::pipeline {
+namespace {
+
+constexpr int kPlaneCount = 7;
+constexpr float kMinW = 1e-30f;
+
+// Signed distance of v to plane k (inside >= 0).
+float planeDistance(const Frame& f, const ClipVertex& v, int k) {
+  const float x = v.pos[0], y = v.pos[1], z = v.pos[2], w = v.pos[3];
+  switch (k) {
+    case 0: return z + w;            // near
+    case 1: return w - z;            // far
+    case 2: return f.guard_x * w - x;
+    case 3: return f.guard_x * w + x;
+    case 4: return f.guard_y * w - y;
+    case 5: return f.guard_y * w + y;
+    default: return w - kMinW;       // w > 0
+  }
+}
+
+// The point where edge (in -> out) crosses the plane, always interpolated from the inside
+// vertex so that an edge shared by two triangles is cut at the same point in both.
+void intersect(const ClipVertex& in, float d_in, const ClipVertex& out, float d_out, ClipVertex* r) {
+  const float t = d_in / (d_in - d_out);
+  for (int k = 0; k < 4; ++k) r->pos[k] = in.pos[k] + t * (out.pos[k] - in.pos[k]);
+  for (int k = 0; k < kVaryingCount; ++k) r->v[k] = in.v[k] + t * (out.v[k] - in.v[k]);
+}
+
+bool finite(const ClipVertex& v) {
+  for (float c : v.pos)
+    if (!(c - c == 0.0f)) return false;  // NaN or Inf
+  return true;
+}
+
+}  // namespace
+
+int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
+                 const ClipVertex& c, ClipVertex out[kMaxClipVertices], bool* clipped) {
+  *clipped = false;
+  if (!finite(a) || !finite(b) || !finite(c)) return 0;
+  const ClipVertex* tri[3] = {&a, &b, &c};
+  unsigned outside_any = 0, outside_all = (1u << kPlaneCount) - 1;
+  for (const ClipVertex* v : tri) {
+    unsigned mask = 0;
+    for (int k = 0; k < kPlaneCount; ++k)
+      if (planeDistance(frame, *v, k) < 0.0f) mask |= 1u << k;
+    outside_any |= mask;
+    outside_all &= mask;
+  }
+  if (outside_all) return 0;  // entirely outside one plane
+  out[0] = a;
+  out[1] = b;
+  out[2] = c;
+  if (!outside_any) return 3;
+  *clipped = true;
+  ClipVertex buf[kMaxClipVertices];
+  ClipVertex* src = out;
+  ClipVertex* dst = buf;
+  int n = 3;
+  for (int k = 0; k < kPlaneCount && n > 0; ++k) {
+    if (!(outside_any & (1u << k))) continue;
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const ClipVertex& p = src[i];
+      const ClipVertex& q = src[(i + 1) % n];
+      const float dp = planeDistance(frame, p, k), dq = planeDistance(frame, q, k);
+      if (dp >= 0.0f) dst[m++] = p;
+      if ((dp >= 0.0f) != (dq >= 0.0f)) {
+        if (dp >= 0.0f) intersect(p, dp, q, dq, &dst[m++]);
+        else intersect(q, dq, p, dp, &dst[m++]);
+      }
+    }
+    n = m;
+    ClipVertex* t = src;
+    src = dst;
+    dst = t;
+  }
+  if (src != out)
+    for (int i = 0; i < n; ++i) out[i] = src[i];
+  return n;
+}
+
+}  // namespace tessera::pipeline

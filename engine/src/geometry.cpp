@@ -1,0 +1,255 @@
+// Geometry stage: validates the scene for a frame, orders the draws, transforms vertices and
+// evaluates per-vertex (Gouraud) and per-face (flat) lighting.
+#include <cmath>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "pipeline.h"
+#include "tessera/simd/color.h"
+
+namespace tessera::pipeline {
+namespace {
+
+const Material kDefaultMaterial{};
+
+Status checkPrimitive(const Scene& scene, const Primitive& p, const std::string& where) {
+  const size_t n = p.positions.size();
+  auto sized = [&](size_t size, const char* what) -> Status {
+    if (size != 0 && size != n)
+      return Status::failure(where + ": " + what + " has " + std::to_string(size) +
+                             " entries for " + std::to_string(n) + " positions");
+    return {};
+  };
+  for (Status s : {sized(p.normals.size(), "normals"), sized(p.tangents.size(), "tangents"),
+                   sized(p.uv0.size(), "uv0"), sized(p.uv1.size(), "uv1"),
+                   sized(p.colors.size(), "colors")})
+    if (!s.ok()) return s;
+  if (p.indices.size() % 3 != 0)
+    return Status::failure(where + ": index count " + std::to_string(p.indices.size()) +
+                           " is not a multiple of 3");
+  for (uint32_t i : p.indices)
+    if (i >= n)
+      return Status::failure(where + ": index " + std::to_string(i) + " is out of range (" +
+                             std::to_string(n) + " vertices)");
+  if (p.material < -1 || p.material >= int(scene.materials.size()))
+    return Status::failure(where + ": material " + std::to_string(p.material) + " does not exist");
+  return {};
+}
+
+simd::SamplerState samplerFor(const Sampler& s, const RenderOptions& o) {
+  auto wrap = [](Wrap w) {
+    return w == Wrap::kClampToEdge ? simd::Wrap::kClampToEdge
+           : w == Wrap::kMirroredRepeat ? simd::Wrap::kMirroredRepeat : simd::Wrap::kRepeat;
+  };
+  simd::SamplerState r;
+  r.wrap_s = o.force_repeat_trilinear ? simd::Wrap::kRepeat : wrap(s.wrap_s);
+  r.wrap_t = o.force_repeat_trilinear ? simd::Wrap::kRepeat : wrap(s.wrap_t);
+  r.mag_linear = s.mag_linear;
+  r.min_linear = s.min_linear;
+  r.mip = s.mip == MipFilter::kNone ? simd::MipMode::kNone
+          : s.mip == MipFilter::kNearest ? simd::MipMode::kNearest : simd::MipMode::kLinear;
+  FilterOverride f = o.filter;
+  if (f == FilterOverride::kFile && o.force_repeat_trilinear) f = FilterOverride::kTrilinear;
+  switch (f) {
+    case FilterOverride::kFile: break;
+    case FilterOverride::kNearest: r.mag_linear = r.min_linear = false; r.mip = simd::MipMode::kNone; break;
+    case FilterOverride::kBilinear: r.mag_linear = r.min_linear = true; r.mip = simd::MipMode::kNone; break;
+    case FilterOverride::kTrilinear: r.mag_linear = r.min_linear = true; r.mip = simd::MipMode::kLinear; break;
+  }
+  return r;
+}
+
+void toArray(const glm::vec3& v, float out[3]) {
+  out[0] = v.x;
+  out[1] = v.y;
+  out[2] = v.z;
+}
+
+}  // namespace
+
+Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOptions& options,
+                    const FramebufferView& fb, Frame* frame, std::vector<Draw>* draws) {
+  if (!fb.color) return Status::failure("framebuffer: color pointer is null");
+  if (fb.width < 1 || fb.height < 1 || fb.width > 16384 || fb.height > 16384)
+    return Status::failure("framebuffer: size " + std::to_string(fb.width) + "x" +
+                           std::to_string(fb.height) + " is outside 1..16384");
+  if (fb.row_stride < size_t(fb.width) * 4)
+    return Status::failure("framebuffer: row_stride " + std::to_string(fb.row_stride) +
+                           " is less than 4 * width");
+  if (fb.depth && fb.depth_row_stride < size_t(fb.width) * 4)
+    return Status::failure("framebuffer: depth_row_stride is less than 4 * width");
+  if (camera.use_matrices) {
+    const float* m = &camera.view[0][0];
+    const float* p = &camera.projection[0][0];
+    for (int i = 0; i < 16; ++i)
+      if (!std::isfinite(m[i]) || !std::isfinite(p[i]))
+        return Status::failure("camera: view or projection matrix is not finite");
+  } else {
+    const glm::vec3 forward = camera.target - camera.eye;
+    if (!(camera.znear > 0.0f) || !(camera.zfar > camera.znear) || !std::isfinite(camera.zfar))
+      return Status::failure("camera: need 0 < znear < zfar (finite)");
+    if (!(camera.fovy_degrees > 0.0f && camera.fovy_degrees < 180.0f))
+      return Status::failure("camera: fovy must be in (0, 180) degrees");
+    if (!(glm::length(forward) > 0.0f) || !(glm::length(glm::cross(forward, camera.up)) > 0.0f))
+      return Status::failure("camera: eye equals target, or up is parallel to the view direction");
+  }
+  for (const Light& l : scene.lights)
+    if (l.type == LightType::kDirectional && !(glm::length(l.direction) > 0.0f))
+      return Status::failure("light: a directional light has a zero direction");
+  for (size_t t = 0; t < scene.textures.size(); ++t)
+    if (scene.textures[t].levels.empty())
+      return Status::failure("texture " + std::to_string(t) + " has no image (use makeTexture)");
+  for (size_t m = 0; m < scene.materials.size(); ++m) {
+    const int t = scene.materials[m].base_color_texture.texture;
+    if (t < -1 || t >= int(scene.textures.size()))
+      return Status::failure("material " + std::to_string(m) + ": texture " + std::to_string(t) +
+                             " does not exist");
+    if (scene.materials[m].base_color_texture.texcoord < 0 ||
+        scene.materials[m].base_color_texture.texcoord > 1)
+      return Status::failure("material " + std::to_string(m) + ": texcoord must be 0 or 1");
+  }
+
+  Frame& f = *frame;
+  f = Frame{};
+  f.width = fb.width;
+  f.height = fb.height;
+  if (camera.use_matrices) {
+    f.view_proj = camera.projection * camera.view;
+    f.eye = glm::vec3(glm::inverse(camera.view)[3]);
+  } else {
+    const float aspect = float(fb.width) / float(fb.height);
+    f.view_proj = glm::perspective(glm::radians(camera.fovy_degrees), aspect, camera.znear,
+                                   camera.zfar) *
+                  glm::lookAt(camera.eye, camera.target, camera.up);
+    f.eye = camera.eye;
+  }
+  f.shading = options.shading;
+  f.srgb = options.srgb;
+  for (int c = 0; c < 3; ++c) f.ambient_ka[c] = scene.ambient[c] * options.phong.ka;
+  for (const Light& l : scene.lights) {
+    simd::ShadeLight s{};
+    s.directional = l.type == LightType::kDirectional;
+    toArray(l.position, s.position);
+    toArray(s.directional ? glm::normalize(l.direction) : l.direction, s.direction);
+    toArray(l.color, s.color);
+    toArray(l.attenuation, s.attenuation);
+    f.lights.push_back(s);
+  }
+  f.lighting.lights = f.lights.data();
+  f.lighting.light_count = int32_t(f.lights.size());
+  toArray(f.eye, f.lighting.eye);
+  f.lighting.kd = options.phong.kd;
+  f.lighting.ks = options.phong.ks;
+  f.lighting.shininess = options.phong.shininess;
+  // Guard band: screen x within W/2 +- 16384 pixels, so 16.8 coordinates stay below 2^23
+  // and edge functions below 2^48.
+  f.guard_x = 32768.0f / float(fb.width);
+  f.guard_y = 32768.0f / float(fb.height);
+  for (const Texture& t : scene.textures) {
+    std::vector<simd::TexLevel> levels;
+    for (const MipLevel& l : t.levels) levels.push_back({l.rgba.data(), l.width, l.height});
+    f.tex_levels.push_back(std::move(levels));
+  }
+
+  draws->clear();
+  std::vector<Draw> blended;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    if (inst.mesh < 0 || inst.mesh >= int(scene.meshes.size()))
+      return Status::failure("instance " + std::to_string(i) + ": mesh " +
+                             std::to_string(inst.mesh) + " does not exist");
+    const Mesh& mesh = scene.meshes[inst.mesh];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const Primitive& prim = mesh.primitives[p];
+      const std::string where = "mesh " + std::to_string(inst.mesh) + " primitive " + std::to_string(p);
+      Status s = checkPrimitive(scene, prim, where);
+      if (!s.ok()) return s;
+      if (prim.indices.empty()) continue;
+      Draw d;
+      d.prim = &prim;
+      d.material = prim.material >= 0 ? &scene.materials[prim.material] : &kDefaultMaterial;
+      d.world = inst.world;
+      d.normal_matrix = glm::transpose(glm::inverse(glm::mat3(inst.world)));
+      d.mirrored = glm::determinant(glm::mat3(inst.world)) < 0.0f;
+      d.cull_back = options.cull == CullMode::kBack ||
+                    (options.cull == CullMode::kAuto && !d.material->double_sided);
+      d.flip_back_normals = d.material->double_sided;
+      d.has_color = !prim.colors.empty();
+      const TextureRef& ref = d.material->base_color_texture;
+      d.texcoord = ref.texcoord;
+      const bool has_uv = !(ref.texcoord == 0 ? prim.uv0 : prim.uv1).empty();
+      if (ref.texture >= 0 && has_uv) {
+        d.texture = ref.texture;
+        d.sampler = samplerFor(ref.sampler, options);
+      }
+      (d.material->alpha_mode == AlphaMode::kBlend ? blended : *draws).push_back(d);
+    }
+  }
+  draws->insert(draws->end(), blended.begin(), blended.end());
+  return Status::success();
+}
+
+simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw) {
+  const Texture& t = scene.textures[draw.texture];
+  const std::vector<simd::TexLevel>& levels = frame.tex_levels[draw.texture];
+  simd::TextureView v;
+  v.levels = levels.data();
+  v.level_count = int32_t(levels.size());
+  v.rgb_lut = (t.srgb && frame.srgb) ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+  v.alpha_lut = simd::linearDecodeTable();
+  v.sampler = draw.sampler;
+  return v;
+}
+
+void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out) {
+  const Primitive& p = *draw.prim;
+  const size_t n = p.positions.size();
+  out->resize(n);
+  const bool gouraud = frame.shading == Shading::kGouraud;
+  for (size_t i = 0; i < n; ++i) {
+    ClipVertex& cv = (*out)[i];
+    const glm::vec4 world = draw.world * glm::vec4(p.positions[i], 1.0f);
+    const glm::vec4 clip = frame.view_proj * world;
+    for (int k = 0; k < 4; ++k) cv.pos[k] = clip[k];
+    for (int k = 0; k < kVaryingCount; ++k) cv.v[k] = 0.0f;
+    toArray(glm::vec3(world), &cv.v[kWorldPos]);
+    const glm::vec3 normal = p.normals.empty() ? glm::vec3(0.0f) : draw.normal_matrix * p.normals[i];
+    toArray(normal, &cv.v[kNormal]);
+    if (!p.uv0.empty()) { cv.v[kUv0] = p.uv0[i].x; cv.v[kUv0 + 1] = p.uv0[i].y; }
+    if (!p.uv1.empty()) { cv.v[kUv1] = p.uv1[i].x; cv.v[kUv1 + 1] = p.uv1[i].y; }
+    if (draw.has_color)
+      for (int k = 0; k < 4; ++k) cv.v[kColor + k] = p.colors[i][k];
+    if (gouraud) {
+      float n_unit[3] = {normal.x, normal.y, normal.z};
+      simd::normalize3(n_unit);
+      simd::phongLight(frame.lighting, &cv.v[kWorldPos], n_unit, &cv.v[kGouraudFront],
+                       &cv.v[kGouraudFront + 3]);
+      if (draw.flip_back_normals) {
+        const float flipped[3] = {-n_unit[0], -n_unit[1], -n_unit[2]};
+        simd::phongLight(frame.lighting, &cv.v[kWorldPos], flipped, &cv.v[kGouraudBack],
+                         &cv.v[kGouraudBack + 3]);
+      }
+    }
+  }
+}
+
+void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const tri[3],
+                  bool back_facing, float d[3], float s[3]) {
+  const float* p0 = &tri[0]->v[kWorldPos];
+  const float* p1 = &tri[1]->v[kWorldPos];
+  const float* p2 = &tri[2]->v[kWorldPos];
+  const float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+  const float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+  // The normal on the glTF front side (counter-clockwise in the mesh's own space).
+  const float sign = (draw.mirrored ? -1.0f : 1.0f) * (back_facing && draw.flip_back_normals ? -1.0f : 1.0f);
+  float n[3] = {(e1[1] * e2[2] - e1[2] * e2[1]) * sign, (e1[2] * e2[0] - e1[0] * e2[2]) * sign,
+                (e1[0] * e2[1] - e1[1] * e2[0]) * sign};
+  simd::normalize3(n);
+  const float third = 1.0f / 3.0f;
+  const float centroid[3] = {((p0[0] + p1[0]) + p2[0]) * third, ((p0[1] + p1[1]) + p2[1]) * third,
+                             ((p0[2] + p1[2]) + p2[2]) * third};
+  simd::phongLight(frame.lighting, centroid, n, d, s);
+}
+
+}  // namespace tessera::pipeline

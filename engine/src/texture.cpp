@@ -1,0 +1,80 @@
+// Textures: RGBA8 images and their mip chains, built once when the texture is made.
+#include <algorithm>
+
+#include "tessera/scene.h"
+#include "tessera/simd/color.h"
+
+namespace tessera {
+namespace {
+
+// The source texels that destination texel d of a level of size n averages: 2d and 2d+1,
+// and 2d+2 too for the last texel of an odd size, so no source row or column is dropped.
+struct Span {
+  int first;
+  int count;
+};
+Span sourceSpan(int d, int n_src, int n_dst) {
+  if (n_src == 1) return {0, 1};
+  const int count = (d == n_dst - 1 && (n_src & 1)) ? 3 : 2;
+  return {2 * d, count};
+}
+
+MipLevel downsample(const MipLevel& src, bool linear_light) {
+  MipLevel dst;
+  dst.width = std::max(1, src.width / 2);
+  dst.height = std::max(1, src.height / 2);
+  dst.rgba.resize(size_t(dst.width) * dst.height * 4);
+  const uint16_t* decode = simd::srgbDecodeTable();
+  const uint8_t* encode = simd::srgbEncodeTable();
+  for (int y = 0; y < dst.height; ++y) {
+    const Span sy = sourceSpan(y, src.height, dst.height);
+    for (int x = 0; x < dst.width; ++x) {
+      const Span sx = sourceSpan(x, src.width, dst.width);
+      uint8_t* out = &dst.rgba[(size_t(y) * dst.width + x) * 4];
+      auto texel = [&](int i, int j) { return &src.rgba[(size_t(sy.first + j) * src.width + sx.first + i) * 4]; };
+      const int n = sx.count * sy.count;
+      for (int c = 0; c < 4; ++c) {
+        const bool decode_channel = linear_light && c < 3;
+        if (n == 4 && !decode_channel) {
+          // GL's glGenerateMipmap on llvmpipe rounds each pair, then the pair of pairs.
+          const int h0 = (texel(0, 0)[c] + texel(1, 0)[c] + 1) >> 1;
+          const int h1 = (texel(0, 1)[c] + texel(1, 1)[c] + 1) >> 1;
+          out[c] = uint8_t((h0 + h1 + 1) >> 1);
+          continue;
+        }
+        uint32_t sum = 0;
+        for (int j = 0; j < sy.count; ++j)
+          for (int i = 0; i < sx.count; ++i)
+            sum += decode_channel ? decode[texel(i, j)[c]] : texel(i, j)[c];
+        const uint32_t avg = (sum + uint32_t(n) / 2) / uint32_t(n);
+        out[c] = decode_channel ? simd::encodeSrgb8(float(avg) / 65535.0f, encode) : uint8_t(avg);
+      }
+    }
+  }
+  return dst;
+}
+
+}  // namespace
+
+Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
+                   bool average_in_linear_light, std::string name, Texture* out) {
+  if (!rgba) return Status::failure("texture '" + name + "': no pixels");
+  if (width < 1 || height < 1 || width > 32768 || height > 32768)
+    return Status::failure("texture '" + name + "': size " + std::to_string(width) + "x" +
+                           std::to_string(height) + " is outside 1..32768");
+  Texture t;
+  t.name = std::move(name);
+  t.srgb = srgb;
+  t.mips_in_linear_light = srgb && average_in_linear_light;
+  MipLevel base;
+  base.width = width;
+  base.height = height;
+  base.rgba.assign(rgba, rgba + size_t(width) * height * 4);
+  t.levels.push_back(std::move(base));
+  while (t.levels.back().width > 1 || t.levels.back().height > 1)
+    t.levels.push_back(downsample(t.levels.back(), t.mips_in_linear_light));
+  *out = std::move(t);
+  return Status::success();
+}
+
+}  // namespace tessera

@@ -1,0 +1,18 @@
+# GoogleTest suites, run through ctest. Tests that need ../shared skip with a message when it
+# is absent. Label "long": the exhaustive sweeps (run in CI in full, skipped in quick loops
+# with `ctest -LE long`).
+include(GoogleTest)
+
+function(tessera_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tessera::engine GTest::gtest_main TinyGLTF::TinyGLTF)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE TESSERA_SHARED_DIR="${TESSERA_SHARED_DIR}")
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60)
+endfunction()
+
+tessera_add_test(loader_test loader_test.cpp)
+
+if(TARGET tessera-render)
+  add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera-render>)
+endif()

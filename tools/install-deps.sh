@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages tessera needs to build, test and benchmark. Idempotent:
+# when everything is present it only checks (no apt-get update). Run as root (or with sudo).
+set -euo pipefail
+packages=(g++ cmake make pkg-config
+          libhwy-dev libglm-dev libtbb-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
+          libbenchmark-dev libgtest-dev)
+# Extras for CI's second compiler and the llvmpipe peer comparisons.
+if [ "${1:-}" = "--all" ]; then
+  packages+=(clang python3 libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri)
+fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "install-deps: installing ${missing[*]}"
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
