@@ -12,6 +12,10 @@ function(tessera_add_test name)
 endfunction()
 
 tessera_add_test(loader_test loader_test.cpp)
+tessera_add_test(raster_test raster_test.cpp)
+tessera_add_test(shading_test shading_test.cpp)
+tessera_add_test(texture_test texture_test.cpp)
+tessera_add_test(golden_test golden_test.cpp)
 
 if(TARGET tessera-render)
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera-render>)

@@ -27,12 +27,27 @@ float planeDistance(const Frame& f, const ClipVertex& v, int k) {
   }
 }
 
-// The point where edge (in -> out) crosses the plane, always interpolated from the inside
-// vertex so that an edge shared by two triangles is cut at the same point in both.
-void intersect(const ClipVertex& in, float d_in, const ClipVertex& out, float d_out, ClipVertex* r) {
-  const float t = d_in / (d_in - d_out);
-  for (int k = 0; k < 4; ++k) r->pos[k] = in.pos[k] + t * (out.pos[k] - in.pos[k]);
-  for (int k = 0; k < kVaryingCount; ++k) r->v[k] = in.v[k] + t * (out.v[k] - in.v[k]);
+// The point where edge (in -> out) crosses plane k, always interpolated from the inside
+// vertex so that an edge shared by two triangles is cut at the same point in both. In double:
+// guard-band edges can span 1e15 and more, where float interpolation cancels to garbage.
+// The clipped coordinate is then put exactly on the plane, so no later plane sees it outside.
+void intersect(const Frame& f, int k, const ClipVertex& in, float d_in, const ClipVertex& out,
+               float d_out, ClipVertex* r) {
+  const double t = double(d_in) / (double(d_in) - double(d_out));
+  for (int i = 0; i < 4; ++i)
+    r->pos[i] = float(double(in.pos[i]) + t * (double(out.pos[i]) - double(in.pos[i])));
+  for (int i = 0; i < kVaryingCount; ++i)
+    r->v[i] = float(double(in.v[i]) + t * (double(out.v[i]) - double(in.v[i])));
+  const float w = r->pos[3];
+  switch (k) {
+    case 0: r->pos[2] = -w; break;
+    case 1: r->pos[2] = w; break;
+    case 2: r->pos[0] = f.guard_x * w; break;
+    case 3: r->pos[0] = -(f.guard_x * w); break;
+    case 4: r->pos[1] = f.guard_y * w; break;
+    case 5: r->pos[1] = -(f.guard_y * w); break;
+    default: break;
+  }
 }
 
 bool finite(const ClipVertex& v) {
@@ -75,8 +90,8 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
       const float dp = planeDistance(frame, p, k), dq = planeDistance(frame, q, k);
       if (dp >= 0.0f) dst[m++] = p;
       if ((dp >= 0.0f) != (dq >= 0.0f)) {
-        if (dp >= 0.0f) intersect(p, dp, q, dq, &dst[m++]);
-        else intersect(q, dq, p, dp, &dst[m++]);
+        if (dp >= 0.0f) intersect(frame, k, p, dp, q, dq, &dst[m++]);
+        else intersect(frame, k, q, dq, p, dp, &dst[m++]);
       }
     }
     n = m;

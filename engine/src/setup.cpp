@@ -7,8 +7,11 @@
 namespace tessera::pipeline {
 namespace {
 
-// Round-half-to-even of v * 256 (exact: |v * 256| < 2^24 within the guard band).
+// Round-half-to-even of v * 256. Clipping keeps v within the guard band (W/2 +- 16384);
+// the clamp is the last line of defence for the fixed-point range (NaN -> low bound).
 int32_t snap(float v) {
+  v = v > -32768.0f ? v : -32768.0f;
+  v = v < 49152.0f ? v : 49152.0f;
   const double d = double(v * 256.0f);
   return int32_t((d + 6755399441055744.0) - 6755399441055744.0);  // 1.5 * 2^52
 }

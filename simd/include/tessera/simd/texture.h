@@ -58,7 +58,8 @@ inline int32_t lodFixed8(float dudx, float dvdx, float dudy, float dvdy, int32_t
   return static_cast<int32_t>(lambda * 256.0f);  // truncation toward zero
 }
 
-// Texel index on one axis, already offset by the wrap mode into [-1, 2n] (see fixedCoord).
+// Texel index on one axis into [0, n). The callers' indices come from reduceCoord, so they
+// lie in [-1, n] for REPEAT and [-1, 2n + 1] for MIRRORED_REPEAT; CLAMP_TO_EDGE takes any.
 inline int32_t wrapIndex(int32_t i, int32_t n, Wrap wrap) {
   switch (wrap) {
     case Wrap::kClampToEdge:
