@@ -7,7 +7,7 @@ project(tessera VERSION 0.1.0 LANGUAGES C CXX)
 option(TESSERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TESSERA_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(TESSERA_BUILD_SAMPLES "Build tessera-render and the samples" ON)
-option(TESSERA_SANITIZE "Build with -fsanitize=<value> (address,undefined / thread)" "")
+set(TESSERA_SANITIZE "" CACHE STRING "Build with -fsanitize=<value>, e.g. address,undefined or thread")
 set(TESSERA_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "The team's shared/ folder (test assets, llvmpipe peer); tests skip what is absent")
 
