@@ -133,7 +133,7 @@ double srgbDecode(double s) { return s <= 0.04045 ? s / 12.92 : std::pow((s + 0.
 double srgbEncode(double c) { return c <= 0.0031308 ? c * 12.92 : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
 TEST(Color, SrgbDecodeTableMatchesTheFormula) {
-  const uint16_t* t = simd::srgbDecodeTable();
+  const uint32_t* t = simd::srgbDecodeTable();
   EXPECT_EQ(t[0], 0);
   EXPECT_EQ(t[255], 65535);
   for (int i = 0; i < 256; ++i) {
@@ -142,12 +142,12 @@ TEST(Color, SrgbDecodeTableMatchesTheFormula) {
       EXPECT_GT(t[i], t[i - 1]) << i;  // strictly increasing
     }
   }
-  const uint16_t* l = simd::linearDecodeTable();
+  const uint32_t* l = simd::linearDecodeTable();
   for (int i = 0; i < 256; ++i) EXPECT_EQ(l[i], i * 257);
 }
 
 TEST(Color, SrgbEncodeMatchesTheFormula) {
-  const uint8_t* t = simd::srgbEncodeTable();
+  const uint32_t* t = simd::srgbEncodeTable();
   EXPECT_EQ(simd::encodeSrgb8(0.0f, t), 0);
   EXPECT_EQ(simd::encodeSrgb8(1.0f, t), 255);
   EXPECT_EQ(simd::encodeSrgb8(-3.0f, t), 0);
@@ -173,7 +173,7 @@ TEST(Color, SrgbEncodeMatchesTheFormula) {
   EXPECT_EQ(far_from_step_wrong, 0);
   EXPECT_LT(off_by_one, 20000);  // a few percent at most
   // Every decoded 8-bit value encodes back to itself (what keeps constant mips constant).
-  const uint16_t* d = simd::srgbDecodeTable();
+  const uint32_t* d = simd::srgbDecodeTable();
   for (int i = 0; i < 256; ++i) EXPECT_EQ(simd::encodeSrgb8(d[i] / 65535.0f, t), i) << i;
 }
 

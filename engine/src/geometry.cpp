@@ -202,6 +202,27 @@ simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw
   return v;
 }
 
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture) {
+  simd::DrawParams p;
+  p.shading = frame.shading == Shading::kFlat ? simd::ShadingMode::kFlat
+              : frame.shading == Shading::kGouraud ? simd::ShadingMode::kGouraud
+                                                   : simd::ShadingMode::kPhong;
+  const Material& m = *draw.material;
+  p.alpha_mode = m.alpha_mode == AlphaMode::kMask ? simd::AlphaMode::kMask
+                 : m.alpha_mode == AlphaMode::kBlend ? simd::AlphaMode::kBlend
+                                                     : simd::AlphaMode::kOpaque;
+  p.alpha_cutoff = m.alpha_cutoff;
+  p.has_color = draw.has_color;
+  p.flip_back_normals = draw.flip_back_normals;
+  p.srgb = frame.srgb;
+  for (int c = 0; c < 4; ++c) p.base_color[c] = m.base_color[c];
+  for (int c = 0; c < 3; ++c) p.ambient_ka[c] = frame.ambient_ka[c];
+  p.lighting = &frame.lighting;
+  p.texture = texture;
+  p.uv_varying = draw.texcoord == 0 ? kUv0 : kUv1;
+  return p;
+}
+
 void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out) {
   const Primitive& p = *draw.prim;
   const size_t n = p.positions.size();

@@ -13,22 +13,20 @@
 #include <vector>
 
 #include "tessera/render.h"
-#include "tessera/simd/shade.h"
-#include "tessera/simd/texture.h"
+#include "tessera/simd/raster.h"
 
 namespace tessera::pipeline {
 
-// ---- varyings: a fixed layout of per-vertex floats, interpolated perspective-correctly.
-enum Varying : int {
-  kWorldPos = 0,   // 3: world-space position
-  kNormal = 3,     // 3: world-space normal (inverse transpose), unnormalised
-  kUv0 = 6,        // 2
-  kUv1 = 8,        // 2
-  kColor = 10,     // 4: vertex colour RGBA
-  kGouraudFront = 14,  // 6: D (RGB), S (RGB) lit with the normal
-  kGouraudBack = 20,   // 6: D, S lit with the flipped normal (double-sided materials)
-  kVaryingCount = 26,
-};
+using simd::kColor;
+using simd::kGouraudBack;
+using simd::kGouraudFront;
+using simd::kNormal;
+using simd::kUv0;
+using simd::kUv1;
+using simd::kVaryingCount;
+using simd::kWorldPos;
+using simd::Plane;
+using simd::TriangleSetup;
 
 struct ClipVertex {
   float pos[4];  // clip space x, y, z, w
@@ -73,6 +71,10 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
 // The texture view of a draw's base colour texture.
 simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw);
 
+// The pixel computation's parameters for a draw; `texture` (the draw's view, or null when
+// untextured) must outlive them.
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture);
+
 // Vertex stage for one draw: clip position and varyings of every vertex.
 void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out);
 
@@ -90,45 +92,15 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
                  const ClipVertex& c, ClipVertex out[kMaxClipVertices], bool* clipped);
 
 // ---- setup
-struct Plane {
-  float a0;    // value at the plane origin (vertex 0 of the setup)
-  float dadx;  // per pixel in x
-  float dady;  // per pixel in y
-};
-
-inline float evalPlane(const Plane& p, float dx, float dy) {
-  return (p.a0 + p.dadx * dx) + p.dady * dy;
-}
-
-struct TriangleSetup {
-  int32_t x[3], y[3];       // 16.8 fixed point, reordered so that area2 > 0
-  int64_t edge_bias[3];     // 0 for top-left edges, -1 otherwise (edge i: vertex i -> i+1)
-  int64_t area2;            // twice the area in 1/65536 pixel^2, > 0
-  bool back_facing;
-  int min_x, min_y, max_x, max_y;  // inclusive pixel bounding box, inside the framebuffer
-  float origin_x, origin_y; // vertex 0 in pixels: planes are evaluated at (px+0.5 - origin)
-  Plane z;                  // window depth in [0, 1]
-  Plane inv_w;              // 1/w
-  Plane attr[kVaryingCount];  // varying/w; only those in `attr_mask` are set up
-};
-
 // Bit i set: varying i is needed by the shading of this draw.
 uint32_t varyingMask(const Frame& frame, const Draw& draw);
 
 // Sets up triangle (a, b, c) (post-clip, w > 0). Returns false when it covers no pixel
 // centre's bounding box, is degenerate, or is culled as back-facing (*culled then true).
+// flat_ds is not filled (see faceLighting).
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
                    TriangleSetup* out, bool* culled);
-
-// Edge function of edge i of the setup at 16.8 point (px, py), with its fill-rule bias:
-// the point is inside the triangle iff all three are >= 0.
-inline int64_t edgeValue(const TriangleSetup& t, int i, int64_t px, int64_t py) {
-  const int j = i == 2 ? 0 : i + 1;
-  const int64_t dx = int64_t(t.x[j]) - t.x[i];
-  const int64_t dy = int64_t(t.y[j]) - t.y[i];
-  return dx * (py - t.y[i]) - dy * (px - t.x[i]) + t.edge_bias[i];
-}
 
 }  // namespace tessera::pipeline
 
@@ -138,14 +110,26 @@ namespace tessera::pipeline {
 void renderReference(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
                      const RenderOptions& options, const FramebufferView& fb, RenderStats* stats);
 
-// ---- shared per-fragment helpers
-inline void storePixel(const FramebufferView& fb, int x, int y, const uint8_t rgb[3]) {
-  uint8_t* p = fb.color + size_t(y) * fb.row_stride + size_t(x) * 4;
+// ---- framebuffer access (RGBA8 packed with R in the low byte, as the kernels produce it)
+inline uint8_t* pixelAddress(const FramebufferView& fb, int x, int y) {
+  return fb.color + size_t(y) * fb.row_stride + size_t(x) * 4;
+}
+inline void storePixel(const FramebufferView& fb, int x, int y, uint32_t rgba) {
+  uint8_t* p = pixelAddress(fb, x, y);
   const bool bgra = fb.format == PixelFormat::kBGRA8;
-  p[0] = rgb[bgra ? 2 : 0];
-  p[1] = rgb[1];
-  p[2] = rgb[bgra ? 0 : 2];
-  p[3] = 255;
+  p[0] = uint8_t(rgba >> (bgra ? 16 : 0));
+  p[1] = uint8_t(rgba >> 8);
+  p[2] = uint8_t(rgba >> (bgra ? 0 : 16));
+  p[3] = uint8_t(rgba >> 24);
+}
+inline uint32_t loadPixel(const FramebufferView& fb, int x, int y) {
+  const uint8_t* p = pixelAddress(fb, x, y);
+  const bool bgra = fb.format == PixelFormat::kBGRA8;
+  return uint32_t(p[bgra ? 2 : 0]) | uint32_t(p[1]) << 8 | uint32_t(p[bgra ? 0 : 2]) << 16 |
+         uint32_t(p[3]) << 24;
+}
+inline float* depthRow(const FramebufferView& fb, int y) {
+  return reinterpret_cast<float*>(reinterpret_cast<uint8_t*>(fb.depth) + size_t(y) * fb.depth_row_stride);
 }
 
 }  // namespace tessera::pipeline

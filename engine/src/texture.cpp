@@ -24,8 +24,8 @@ MipLevel downsample(const MipLevel& src, bool linear_light) {
   dst.width = std::max(1, src.width / 2);
   dst.height = std::max(1, src.height / 2);
   dst.rgba.resize(size_t(dst.width) * dst.height * 4);
-  const uint16_t* decode = simd::srgbDecodeTable();
-  const uint8_t* encode = simd::srgbEncodeTable();
+  const uint32_t* decode = simd::srgbDecodeTable();
+  const uint32_t* encode = simd::srgbEncodeTable();
   for (int y = 0; y < dst.height; ++y) {
     const Span sy = sourceSpan(y, src.height, dst.height);
     for (int x = 0; x < dst.width; ++x) {

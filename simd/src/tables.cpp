@@ -14,18 +14,18 @@ float linearToSrgb(float c) {
 }
 
 struct Tables {
-  uint16_t srgb_decode[256];
-  uint16_t linear_decode[256];
-  uint8_t srgb_encode[kSrgbEncodeTableSize];
+  uint32_t srgb_decode[256];
+  uint32_t linear_decode[256];
+  uint32_t srgb_encode[kSrgbEncodeTableSize];
   Tables() {
     for (int i = 0; i < 256; ++i) {
-      srgb_decode[i] = static_cast<uint16_t>(srgbToLinear(i / 255.0f) * 65535.0f + 0.5f);
-      linear_decode[i] = static_cast<uint16_t>(i * 257);
+      srgb_decode[i] = static_cast<uint32_t>(srgbToLinear(i / 255.0f) * 65535.0f + 0.5f);
+      linear_decode[i] = static_cast<uint32_t>(i * 257);
     }
     for (int i = 0; i < kSrgbEncodeTableSize; ++i) {
       const float s = i / 4096.0f;
       const float e = linearToSrgb(s * s) * 255.0f + 0.5f;
-      srgb_encode[i] = static_cast<uint8_t>(e < 255.0f ? e : 255.0f);
+      srgb_encode[i] = static_cast<uint32_t>(e < 255.0f ? e : 255.0f);
     }
   }
 };
@@ -37,8 +37,8 @@ const Tables& tables() {
 
 }  // namespace
 
-const uint16_t* srgbDecodeTable() { return tables().srgb_decode; }
-const uint16_t* linearDecodeTable() { return tables().linear_decode; }
-const uint8_t* srgbEncodeTable() { return tables().srgb_encode; }
+const uint32_t* srgbDecodeTable() { return tables().srgb_decode; }
+const uint32_t* linearDecodeTable() { return tables().linear_decode; }
+const uint32_t* srgbEncodeTable() { return tables().srgb_encode; }
 
 }  // namespace tessera::simd

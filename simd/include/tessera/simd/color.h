@@ -13,12 +13,13 @@ namespace tessera::simd {
 
 inline constexpr int kSrgbEncodeTableSize = 4097;  // index = (int)(sqrt(c) * 4096 + 0.5)
 
+// The tables hold 32-bit entries so that SIMD gathers can read them directly.
 // 256 entries: round(65535 * srgbDecode(i / 255)).
-const uint16_t* srgbDecodeTable();
+const uint32_t* srgbDecodeTable();
 // 256 entries: i * 257 (8-bit unorm to 16-bit unorm, exact).
-const uint16_t* linearDecodeTable();
-// kSrgbEncodeTableSize entries: round(255 * srgbEncode((i / 4096)^2)).
-const uint8_t* srgbEncodeTable();
+const uint32_t* linearDecodeTable();
+// kSrgbEncodeTableSize entries: round(255 * srgbEncode((i / 4096)^2)), each <= 255.
+const uint32_t* srgbEncodeTable();
 
 // c -> [0, 1], NaN -> 0 (comparisons chosen so SIMD IfThenElse reproduces them, rule 5).
 inline float clamp01(float c) {
@@ -34,9 +35,9 @@ inline uint8_t encodeLinear8(float c) {
   return static_cast<uint8_t>(static_cast<int32_t>(r));
 }
 
-inline uint8_t encodeSrgb8(float c, const uint8_t* table) {
+inline uint8_t encodeSrgb8(float c, const uint32_t* table) {
   const float s = __builtin_sqrtf(clamp01(c));  // the sqrt instruction, not libm: exact
-  return table[static_cast<int32_t>(s * 4096.0f + 0.5f)];
+  return static_cast<uint8_t>(table[static_cast<int32_t>(s * 4096.0f + 0.5f)]);
 }
 
 }  // namespace tessera::simd

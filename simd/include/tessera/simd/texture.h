@@ -36,8 +36,8 @@ struct SamplerState {
 struct TextureView {
   const TexLevel* levels;    // level 0 first, each half the previous (rounded down, >= 1)
   int32_t level_count;       // >= 1
-  const uint16_t* rgb_lut;   // 256 entries: srgbDecodeTable() or linearDecodeTable()
-  const uint16_t* alpha_lut; // linearDecodeTable()
+  const uint32_t* rgb_lut;   // 256 entries: srgbDecodeTable() or linearDecodeTable()
+  const uint32_t* alpha_lut; // linearDecodeTable()
   SamplerState sampler;
 };
 

@@ -1,0 +1,102 @@
+// The fragment computation of the reference renderer, one pixel at a time: the scalar twin
+// of the raster kernel (raster-inl.h), which reproduces it lane by lane.
+//
+//   interp    : 1/w plane, one division, every varying/w plane times w
+//   texture   : uv at the 2x2 quad's pixels -> derivatives -> LOD -> filtered texel
+//   albedo    : base colour factor * texel * vertex colour; alpha test
+//   lighting  : D and S from the face (flat), the vertices (Gouraud) or the pixel (Phong)
+//   colour    : Ia*ka*albedo + albedo*D + S, blend, encode to 8 bits
+// Does not allocate.
+#pragma once
+
+#include <cstdint>
+
+#include "tessera/simd/color.h"
+#include "tessera/simd/raster.h"
+
+namespace tessera::simd {
+
+inline float pixelDx(const TriangleSetup& t, int32_t px) { return (float(px) + 0.5f) - t.origin_x; }
+inline float pixelDy(const TriangleSetup& t, int32_t py) { return (float(py) + 0.5f) - t.origin_y; }
+
+// Window depth at a pixel centre, clamped to [0, 1] (NaN -> 0).
+inline float fragmentDepth(const TriangleSetup& t, int32_t px, int32_t py) {
+  float z = evalPlane(t.z, pixelDx(t, px), pixelDy(t, py));
+  z = z > 0.0f ? z : 0.0f;
+  return z < 1.0f ? z : 1.0f;
+}
+
+// uv of varying pair k at a pixel centre.
+inline void fragmentUv(const TriangleSetup& t, int32_t k, int32_t px, int32_t py, float uv[2]) {
+  const float dx = pixelDx(t, px), dy = pixelDy(t, py);
+  const float w = 1.0f / evalPlane(t.inv_w, dx, dy);
+  uv[0] = evalPlane(t.attr[k], dx, dy) * w;
+  uv[1] = evalPlane(t.attr[k + 1], dx, dy) * w;
+}
+
+// Shades pixel (px, py) of triangle t over the current colour `dst` (RGBA8, R low byte).
+// Returns false when the alpha test discards the fragment; else *out is the new colour.
+inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t px, int32_t py,
+                          uint32_t dst, uint32_t* out) {
+  const float dx = pixelDx(t, px), dy = pixelDy(t, py);
+  const float w = 1.0f / evalPlane(t.inv_w, dx, dy);
+  auto varying = [&](int k) { return evalPlane(t.attr[k], dx, dy) * w; };
+
+  float albedo[4] = {p.base_color[0], p.base_color[1], p.base_color[2], p.base_color[3]};
+  if (p.texture) {
+    const int32_t k = p.uv_varying;
+    const float u = varying(k), v = varying(k + 1);
+    float q00[2], q10[2], q01[2];
+    const int32_t qx = px & ~1, qy = py & ~1;
+    fragmentUv(t, k, qx, qy, q00);
+    fragmentUv(t, k, qx + 1, qy, q10);
+    fragmentUv(t, k, qx, qy + 1, q01);
+    const TexLevel& base = p.texture->levels[0];
+    const int32_t lod8 = lodFixed8(q10[0] - q00[0], q10[1] - q00[1], q01[0] - q00[0],
+                                   q01[1] - q00[1], base.width, base.height);
+    const Texel16 texel = sampleTexture(*p.texture, u, v, lod8);
+    for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * (float(texel.c[c]) / 65535.0f);
+  }
+  if (p.has_color)
+    for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * varying(kColor + c);
+  if (p.alpha_mode == AlphaMode::kMask && albedo[3] < p.alpha_cutoff) return false;
+
+  float d[3] = {0, 0, 0}, s[3] = {0, 0, 0};
+  switch (p.shading) {
+    case ShadingMode::kFlat:
+      for (int c = 0; c < 3; ++c) { d[c] = t.flat_d[c]; s[c] = t.flat_s[c]; }
+      break;
+    case ShadingMode::kGouraud: {
+      const int base = (t.back_facing && p.flip_back_normals) ? kGouraudBack : kGouraudFront;
+      for (int c = 0; c < 3; ++c) { d[c] = varying(base + c); s[c] = varying(base + 3 + c); }
+      break;
+    }
+    case ShadingMode::kPhong: {
+      const float pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
+      float n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
+      normalize3(n);
+      if (t.back_facing && p.flip_back_normals)
+        for (float& c : n) c = -c;
+      phongLight(*p.lighting, pos, n, d, s);
+      break;
+    }
+  }
+  const uint32_t* encode = srgbEncodeTable();
+  const uint32_t* decode = srgbDecodeTable();
+  uint32_t rgba = 0xFF000000u;
+  for (int c = 0; c < 3; ++c) {
+    float color = phongCombine(p.ambient_ka[c], albedo[c], d[c], s[c]);
+    if (p.alpha_mode == AlphaMode::kBlend) {
+      const uint32_t old = (dst >> (8 * c)) & 255u;
+      const float prev = p.srgb ? float(decode[old]) / 65535.0f : float(old) / 255.0f;
+      const float a = clamp01(albedo[3]);
+      color = clamp01(color) * a + prev * (1.0f - a);
+    }
+    const uint32_t byte = p.srgb ? encodeSrgb8(color, encode) : encodeLinear8(color);
+    rgba |= byte << (8 * c);
+  }
+  *out = rgba;
+  return true;
+}
+
+}  // namespace tessera::simd
