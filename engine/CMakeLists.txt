@@ -7,6 +7,7 @@ add_library(tessera_engine STATIC
   src/procedural.cpp
   src/reference_renderer.cpp
   src/render.cpp
+  src/fast_renderer.cpp
   src/clip.cpp
   src/setup.cpp
   src/geometry.cpp

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "tessera/render.h"
+#include "tessera/simd/dispatch.h"
 #include "tessera/simd/raster.h"
 
 namespace tessera::pipeline {
@@ -106,9 +107,45 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
 
 namespace tessera::pipeline {
 
+// ---- the geometry front end shared by every path
+// Transforms a draw's vertices (into *verts), clips, sets up and culls each triangle in
+// index order, fills flat lighting, counts stats, and calls emit(setup) for each triangle
+// that reaches the rasterizer (a clipped triangle may give several).
+template <class Emit>
+void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* verts,
+                          RenderStats* stats, Emit&& emit) {
+  transformVertices(frame, draw, verts);
+  const uint32_t mask = varyingMask(frame, draw);
+  const std::vector<uint32_t>& idx = draw.prim->indices;
+  TriangleSetup setup;
+  for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+    ++stats->triangles_in;
+    const ClipVertex* tri[3] = {&(*verts)[idx[i]], &(*verts)[idx[i + 1]], &(*verts)[idx[i + 2]]};
+    ClipVertex poly[kMaxClipVertices];
+    bool clipped = false;
+    const int n = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
+    if (clipped) ++stats->triangles_clipped;
+    bool drew = false;
+    for (int k = 1; k + 1 < n; ++k) {  // the clipped polygon as a fan
+      bool culled = false;
+      if (!setupTriangle(frame, draw, poly[0], poly[k], poly[k + 1], mask, &setup, &culled))
+        continue;
+      if (frame.shading == Shading::kFlat)  // once per face, from the unclipped triangle
+        faceLighting(frame, draw, tri, setup.back_facing, setup.flat_d, setup.flat_s);
+      ++stats->triangles_drawn;
+      drew = true;
+      emit(setup);
+    }
+    if (!drew) ++stats->triangles_culled;
+  }
+}
+
 // ---- render paths (each clears and fills the whole framebuffer)
 void renderReference(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
                      const RenderOptions& options, const FramebufferView& fb, RenderStats* stats);
+void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
+                const RenderOptions& options, const FramebufferView& fb,
+                const simd::Kernels& kernels, RenderStats* stats);
 
 // ---- framebuffer access (RGBA8 packed with R in the low byte, as the kernels produce it)
 inline uint8_t* pixelAddress(const FramebufferView& fb, int x, int y) {

@@ -44,34 +44,13 @@ void renderReference(const Scene& scene, const Frame& frame, const std::vector<D
     for (int x = 0; x < fb.width; ++x) storePixel(fb, x, y, 0xFF000000u);
 
   std::vector<ClipVertex> verts;
-  TriangleSetup setup;
   for (const Draw& draw : draws) {
-    transformVertices(frame, draw, &verts);
-    const uint32_t mask = varyingMask(frame, draw);
     simd::TextureView view{};
     if (draw.texture >= 0) view = textureView(frame, scene, draw);
     const simd::DrawParams params = drawParams(frame, draw, draw.texture >= 0 ? &view : nullptr);
-    const std::vector<uint32_t>& idx = draw.prim->indices;
-    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
-      ++stats->triangles_in;
-      const ClipVertex* tri[3] = {&verts[idx[i]], &verts[idx[i + 1]], &verts[idx[i + 2]]};
-      ClipVertex poly[kMaxClipVertices];
-      bool clipped = false;
-      const int n = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
-      if (clipped) ++stats->triangles_clipped;
-      bool drew = false;
-      for (int k = 1; k + 1 < n; ++k) {  // the clipped polygon as a fan
-        bool culled = false;
-        if (!setupTriangle(frame, draw, poly[0], poly[k], poly[k + 1], mask, &setup, &culled))
-          continue;
-        if (frame.shading == Shading::kFlat)  // once per face, from the unclipped triangle
-          faceLighting(frame, draw, tri, setup.back_facing, setup.flat_d, setup.flat_s);
-        ++stats->triangles_drawn;
-        drew = true;
-        rasterize(setup, params, fb, depth, options.coverage_count, stats);
-      }
-      if (!drew) ++stats->triangles_culled;
-    }
+    forEachSetupTriangle(frame, draw, &verts, stats, [&](const TriangleSetup& setup) {
+      rasterize(setup, params, fb, depth, options.coverage_count, stats);
+    });
   }
   if (fb.depth)
     for (int y = 0; y < fb.height; ++y)

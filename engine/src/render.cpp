@@ -1,21 +1,107 @@
-// render(): validation, frame preparation and the choice of path.
+// render(): validation, frame preparation and the choice of path and instruction set.
 #include <chrono>
+#include <cstring>
 #include <exception>
+
+#include <hwy/targets.h>
 
 #include "pipeline.h"
 
 namespace tessera {
+namespace {
+
+struct IsaInfo {
+  Isa isa;
+  const char* name;
+  int64_t target;  // HWY_* bit
+};
+
+constexpr IsaInfo kIsas[] = {
+    {Isa::kAvx3Dl, "avx3_dl", HWY_AVX3_DL}, {Isa::kAvx3, "avx3", HWY_AVX3},
+    {Isa::kAvx2, "avx2", HWY_AVX2},         {Isa::kSse4, "sse4", HWY_SSE4},
+    {Isa::kSsse3, "ssse3", HWY_SSSE3},      {Isa::kScalar, "scalar", HWY_SCALAR},
+    {Isa::kEmu128, "emu128", HWY_EMU128},
+};
+
+const IsaInfo* infoOf(Isa isa) {
+  for (const IsaInfo& i : kIsas)
+    if (i.isa == isa) return &i;
+  return nullptr;
+}
+
+Isa isaOfTarget(int64_t target) {
+  for (const IsaInfo& i : kIsas)
+    if (i.target == target) return i.isa;
+  return Isa::kBest;
+}
+
+Status chooseKernels(Isa isa, const simd::Kernels** out) {
+  if (isa == Isa::kBest) {
+    *out = &simd::bestKernels();
+    return {};
+  }
+  const IsaInfo* info = infoOf(isa);
+  *out = simd::kernelsFor(info->target);
+  if (*out) return {};
+  bool compiled = false;
+  for (int64_t t : simd::compiledTargets()) compiled |= t == info->target;
+  std::string have;
+  for (Isa a : availableIsas()) have += std::string(have.empty() ? "" : ", ") + isaName(a);
+  return Status::failure(std::string("instruction set ") + info->name +
+                         (compiled ? " is not supported by this CPU" : " is not compiled into this build") +
+                         " (available: " + have + ")");
+}
+
+}  // namespace
+
+const char* isaName(Isa isa) {
+  const IsaInfo* info = infoOf(isa);
+  return info ? info->name : "best";
+}
+
+bool parseIsa(const char* name, Isa* out) {
+  if (!std::strcmp(name, "best")) {
+    *out = Isa::kBest;
+    return true;
+  }
+  for (const IsaInfo& i : kIsas)
+    if (!std::strcmp(name, i.name)) {
+      *out = i.isa;
+      return true;
+    }
+  return false;
+}
+
+std::vector<Isa> availableIsas() {
+  std::vector<Isa> r;
+  for (int64_t t : simd::availableTargets()) r.push_back(isaOfTarget(t));
+  return r;
+}
 
 Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
               const FramebufferView& fb, RenderStats* stats) {
   try {
     const auto start = std::chrono::steady_clock::now();
+    const int ts = options.tile_size;
+    if (ts < 8 || ts > 256 || (ts & (ts - 1)))
+      return Status::failure("tile size " + std::to_string(ts) + " is not a power of two in 8..256");
+    const simd::Kernels* kernels = nullptr;
+    if (options.path == RenderPath::kFast) {
+      Status s = chooseKernels(options.isa, &kernels);
+      if (!s.ok()) return s;
+    }
     pipeline::Frame frame;
     std::vector<pipeline::Draw> draws;
     Status s = pipeline::prepareFrame(scene, camera, options, fb, &frame, &draws);
     if (!s.ok()) return s;
     RenderStats local;
-    pipeline::renderReference(scene, frame, draws, options, fb, &local);
+    local.path = options.path;
+    if (kernels) {
+      local.isa = isaOfTarget(kernels->target);
+      pipeline::renderFast(scene, frame, draws, options, fb, *kernels, &local);
+    } else {
+      pipeline::renderReference(scene, frame, draws, options, fb, &local);
+    }
     local.milliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (stats) *stats = local;

@@ -159,7 +159,7 @@ Options parseArgs(int argc, char** argv) {
       o.crease = parseFloat(value(), a);
       if (o.crease < 0 || o.crease > 180) throw UsageError{"--crease: expected 0..180 degrees"};
     } else if (!std::strcmp(a, "--path"))
-      o.render.path = parseChoice<RenderPath>(value(), a, {{"reference", RenderPath::kReference}});
+      o.render.path = parseChoice<RenderPath>(value(), a, {{"reference", RenderPath::kReference}, {"fast", RenderPath::kFast}});
     else if (!std::strcmp(a, "--sphere")) o.sphere = parseInt(value(), a, 3, 8192);
     else if (!std::strcmp(a, "--grid")) o.grid = parseInt(value(), a, 1, 8192);
     else if (!std::strcmp(a, "--depth-out")) o.depth_out = value();

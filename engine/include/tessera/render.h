@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "tessera/scene.h"
 
@@ -36,7 +37,21 @@ enum class FilterOverride : uint8_t {
   kTrilinear,  // bilinear on the two nearest mip levels, blended
 };
 
-enum class RenderPath : uint8_t { kReference };
+enum class RenderPath : uint8_t {
+  kReference,  // naive scalar, pixel by pixel: the oracle
+  kFast,       // binned tiles and SIMD kernels; the same bytes as kReference
+};
+
+// Instruction set for the fast path. kBest picks the best the CPU supports; any other
+// value is used exactly, or render() fails saying that the CPU or the build lacks it.
+enum class Isa : uint8_t { kBest, kAvx3Dl, kAvx3, kAvx2, kSse4, kSsse3, kScalar, kEmu128 };
+
+// The command-line names: "best", "avx3_dl", "avx3", "avx2", "sse4", "ssse3", "scalar",
+// "emu128". parseIsa returns false for anything else.
+const char* isaName(Isa isa);
+bool parseIsa(const char* name, Isa* out);
+// The instruction sets this build has and this CPU runs, best first (never kBest).
+std::vector<Isa> availableIsas();
 
 struct PhongParams {
   float ka = 0.1f;
@@ -56,7 +71,9 @@ struct RenderOptions {
   // to sRGB. false: no conversion anywhere (texel bytes / 255 used as they are).
   bool srgb = true;
   PhongParams phong;
-  RenderPath path = RenderPath::kReference;
+  RenderPath path = RenderPath::kFast;
+  Isa isa = Isa::kBest;
+  int tile_size = 64;  // fast path: tile edge in pixels, a power of two from 8 to 256
   // Debugging and tests: when non-null, a width*height array (row-major, top row first)
   // incremented once for every pixel a triangle covers, before the depth test.
   uint32_t* coverage_count = nullptr;
@@ -80,8 +97,10 @@ struct RenderStats {
   uint64_t triangles_culled = 0;   // back-facing, degenerate, non-finite or off-screen
   uint64_t triangles_clipped = 0;  // crossing the near/far plane or the guard band
   uint64_t triangles_drawn = 0;    // after clipping (one input may become several)
-  uint64_t pixels_shaded = 0;      // fragments that passed the depth test
+  uint64_t pixels_shaded = 0;      // fragments that passed the depth test (and alpha test)
   double milliseconds = 0.0;
+  RenderPath path = RenderPath::kReference;
+  Isa isa = Isa::kBest;            // the instruction set that ran (fast path)
 };
 
 // Clears and draws the scene seen by `camera` into `fb`. Aspect ratio = width / height.

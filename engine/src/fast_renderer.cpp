@@ -1,0 +1,142 @@
+// The fast path: triangles are set up in submission order, binned into square tiles, and
+// each tile is rasterized and shaded by the SIMD kernel from its own colour and depth
+// memory, then resolved to the framebuffer once. Bins keep submission order, so the result
+// equals the reference byte for byte.
+//
+// Memory: the frame in tile-major order (colour + depth), plus a batch of at most kBatch
+// triangle records and their bins; a scene with more triangles is rasterized in batches.
+// All of it lives in a per-thread arena reused from frame to frame, so a steady stream of
+// frames allocates nothing. A tile is cleared when its first triangle arrives; tiles no
+// triangle touches are resolved straight from the clear values.
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "pipeline.h"
+
+namespace tessera::pipeline {
+namespace {
+
+constexpr size_t kBatch = 1 << 14;  // triangle records per batch (~7 MiB)
+constexpr int kRowPadding = 16;     // lets kernels load/store whole vectors at row ends
+
+constexpr uint32_t kClearColor = 0xFF000000u;
+
+struct Tiles {
+  int size = 0, columns = 0, rows = 0, stride = 0;
+  std::vector<uint32_t> color;
+  std::vector<float> depth;
+  std::vector<uint8_t> touched;
+  size_t tileElements() const { return size_t(size) * stride; }
+};
+
+struct Arena {
+  Tiles tiles;
+  std::vector<simd::TriangleSetup> records;
+  std::vector<uint32_t> record_draw;
+  std::vector<std::vector<uint32_t>> bins;
+  std::vector<ClipVertex> verts;
+};
+
+simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
+                            const RenderOptions& options, uint64_t* shaded) {
+  simd::TileTarget t;
+  const int tx = index % tiles.columns, ty = index / tiles.columns;
+  t.color = tiles.color.data() + size_t(index) * tiles.tileElements();
+  t.depth = tiles.depth.data() + size_t(index) * tiles.tileElements();
+  t.x0 = tx * tiles.size;
+  t.y0 = ty * tiles.size;
+  t.width = std::min(tiles.size, fb.width - t.x0);
+  t.height = std::min(tiles.size, fb.height - t.y0);
+  t.stride = tiles.stride;
+  t.coverage_count = options.coverage_count;
+  t.frame_width = fb.width;
+  t.pixels_shaded = shaded;
+  return t;
+}
+
+}  // namespace
+
+void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
+                const RenderOptions& options, const FramebufferView& fb,
+                const simd::Kernels& kernels, RenderStats* stats) {
+  static thread_local Arena arena;
+  Tiles& tiles = arena.tiles;
+  tiles.size = options.tile_size;
+  tiles.columns = (fb.width + tiles.size - 1) / tiles.size;
+  tiles.rows = (fb.height + tiles.size - 1) / tiles.size;
+  tiles.stride = tiles.size + kRowPadding;
+  const size_t tile_count = size_t(tiles.columns) * tiles.rows;
+  tiles.color.resize(tile_count * tiles.tileElements());
+  tiles.depth.resize(tile_count * tiles.tileElements());
+  tiles.touched.assign(tile_count, 0);
+
+  std::vector<simd::TextureView> views(draws.size());
+  std::vector<simd::DrawParams> params(draws.size());
+  for (size_t i = 0; i < draws.size(); ++i) {
+    if (draws[i].texture >= 0) views[i] = textureView(frame, scene, draws[i]);
+    params[i] = drawParams(frame, draws[i], draws[i].texture >= 0 ? &views[i] : nullptr);
+  }
+
+  std::vector<simd::TriangleSetup>& records = arena.records;
+  std::vector<uint32_t>& record_draw = arena.record_draw;
+  std::vector<std::vector<uint32_t>>& bins = arena.bins;
+  records.reserve(kBatch);
+  record_draw.reserve(kBatch);
+  if (bins.size() < tile_count) bins.resize(tile_count);
+  for (auto& bin : bins) bin.clear();
+  auto flush = [&]() {
+    for (size_t tile = 0; tile < tile_count; ++tile) {
+      if (bins[tile].empty()) continue;
+      const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &stats->pixels_shaded);
+      if (!tiles.touched[tile]) {
+        std::fill_n(target.color, tiles.tileElements(), kClearColor);
+        std::fill_n(target.depth, tiles.tileElements(), 1.0f);
+        tiles.touched[tile] = 1;
+      }
+      for (uint32_t r : bins[tile]) kernels.raster_triangle(records[r], params[record_draw[r]], target);
+      bins[tile].clear();
+    }
+    records.clear();
+    record_draw.clear();
+  };
+
+  std::vector<ClipVertex>& verts = arena.verts;
+  const int shift = __builtin_ctz(unsigned(tiles.size));
+  for (size_t d = 0; d < draws.size(); ++d) {
+    forEachSetupTriangle(frame, draws[d], &verts, stats, [&](const simd::TriangleSetup& setup) {
+      const uint32_t r = uint32_t(records.size());
+      records.push_back(setup);
+      record_draw.push_back(uint32_t(d));
+      for (int ty = setup.min_y >> shift; ty <= setup.max_y >> shift; ++ty)
+        for (int tx = setup.min_x >> shift; tx <= setup.max_x >> shift; ++tx)
+          bins[size_t(ty) * tiles.columns + tx].push_back(r);
+      if (records.size() == kBatch) flush();
+    });
+  }
+  flush();
+
+  // Resolve: tile memory -> the caller's framebuffer (any alignment: rows are memcpy'd).
+  const bool bgra = fb.format == PixelFormat::kBGRA8;
+  std::vector<uint32_t> row(size_t(tiles.size), kClearColor);
+  for (size_t tile = 0; tile < tile_count; ++tile) {
+    const simd::TileTarget t = tileTarget(tiles, int(tile), fb, options, nullptr);
+    const bool touched = tiles.touched[tile];
+    if (!touched) std::fill(row.begin(), row.end(), kClearColor);
+    for (int y = 0; y < t.height; ++y) {
+      float* depth = fb.depth ? depthRow(fb, t.y0 + y) + t.x0 : nullptr;
+      const uint32_t* src = touched ? t.color + size_t(y) * t.stride : row.data();
+      if (touched && bgra) {
+        for (int x = 0; x < t.width; ++x)
+          row[x] = (src[x] & 0xFF00FF00u) | ((src[x] >> 16) & 0xFFu) | ((src[x] & 0xFFu) << 16);
+        src = row.data();
+      }
+      std::memcpy(pixelAddress(fb, t.x0, t.y0 + y), src, size_t(t.width) * 4);
+      if (!depth) continue;
+      if (touched) std::copy(t.depth + size_t(y) * t.stride, t.depth + size_t(y) * t.stride + t.width, depth);
+      else std::fill_n(depth, t.width, 1.0f);
+    }
+  }
+}
+
+}  // namespace tessera::pipeline

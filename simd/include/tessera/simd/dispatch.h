@@ -1,0 +1,40 @@
+// Choosing the SIMD kernels: once per renderer, never per triangle or pixel.
+//
+// Every kernel is compiled for each Highway target this build attains (AVX3_DL, AVX3, AVX2,
+// SSE4, SSSE3, and SCALAR with GCC or EMU128 with Clang); the engine asks for one target's
+// table of function pointers and calls through it. All targets produce identical bits.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "tessera/simd/raster.h"
+
+namespace tessera::simd {
+
+struct Kernels {
+  int64_t target;    // the HWY_* bit these were compiled for
+  const char* name;  // Highway's name of it, e.g. "AVX3_DL"
+  // Draws triangle t into the part of `tile` its bounding box covers.
+  void (*raster_triangle)(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile);
+  // Array forms of the vector math, for tests and benchmarks against the scalar twins.
+  void (*pow_array)(const float* x, float n, float* out, size_t count);
+  void (*log2_array)(const float* x, float* out, size_t count);
+  void (*exp2_array)(const float* x, float* out, size_t count);
+  // The HWY_TARGET the above were compiled for, reported from inside the code.
+  int64_t (*compiled_target)();
+};
+
+// The kernels of `target`, or null when this build lacks it or the CPU cannot run it.
+const Kernels* kernelsFor(int64_t target);
+// The best target the CPU supports.
+const Kernels& bestKernels();
+// Targets compiled into this build and supported by this CPU, best first.
+std::vector<int64_t> availableTargets();
+// Targets compiled into this build, best first.
+std::vector<int64_t> compiledTargets();
+// Highway's name of a target bit ("AVX2", ...).
+const char* targetName(int64_t target);
+
+}  // namespace tessera::simd

@@ -1,0 +1,69 @@
+// Vector twins of detmath.h (log2, exp2, pow), operation for operation. Per-target code:
+// included once per Highway target by the foreach_target translation unit.
+#if defined(TESSERA_SIMD_DETMATH_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TESSERA_SIMD_DETMATH_INL_H_
+#undef TESSERA_SIMD_DETMATH_INL_H_
+#else
+#define TESSERA_SIMD_DETMATH_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace tessera::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Log2(D d, V x) {
+  const hn::RebindToUnsigned<D> du;
+  const hn::RebindToSigned<D> di;
+  const auto shifted = hn::Sub(hn::BitCast(du, x), hn::Set(du, 0x3F3504F3u));
+  const auto e = hn::ShiftRight<23>(hn::BitCast(di, shifted));  // arithmetic shift
+  const auto mbits = hn::Add(hn::And(shifted, hn::Set(du, 0x007FFFFFu)), hn::Set(du, 0x3F3504F3u));
+  const V m = hn::BitCast(d, mbits);
+  const V one = hn::Set(d, 1.0f);
+  const V s = hn::Div(hn::Sub(m, one), hn::Add(m, one));
+  const V s2 = hn::Mul(s, s);
+  V p = hn::Set(d, 0.11111111f);
+  p = hn::Add(hn::Mul(p, s2), hn::Set(d, 0.14285715f));
+  p = hn::Add(hn::Mul(p, s2), hn::Set(d, 0.2f));
+  p = hn::Add(hn::Mul(p, s2), hn::Set(d, 0.33333334f));
+  p = hn::Add(hn::Mul(p, s2), one);
+  const V log2m = hn::Mul(hn::Mul(s, p), hn::Set(d, 2.8853900817779268f));
+  return hn::Add(hn::ConvertTo(d, e), log2m);
+}
+
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Exp2(D d, V y) {
+  const hn::RebindToSigned<D> di;
+  y = hn::IfThenElse(hn::Gt(y, hn::Set(d, -127.0f)), y, hn::Set(d, -127.0f));
+  y = hn::IfThenElse(hn::Lt(y, hn::Set(d, 128.0f)), y, hn::Set(d, 128.0f));
+  const auto kb = hn::ConvertTo(di, hn::Add(y, hn::Set(d, 127.5f)));
+  const V f = hn::Sub(y, hn::ConvertTo(d, hn::Sub(kb, hn::Set(di, 127))));
+  const V t = hn::Mul(f, hn::Set(d, 0.69314718f));
+  V p = hn::Set(d, 1.9841270e-4f);
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 1.3888889e-3f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 8.3333333e-3f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 4.1666667e-2f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 1.6666667e-1f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 0.5f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 1.0f));
+  p = hn::Add(hn::Mul(p, t), hn::Set(d, 1.0f));
+  V r = hn::Mul(p, hn::BitCast(d, hn::ShiftLeft<23>(kb)));
+  r = hn::IfThenElse(hn::RebindMask(d, hn::Gt(kb, hn::Zero(di))), r, hn::Zero(d));
+  const V inf = hn::BitCast(d, hn::Set(di, 0x7F800000));
+  return hn::IfThenElse(hn::RebindMask(d, hn::Gt(kb, hn::Set(di, 254))), inf, r);
+}
+
+// x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1 gives 1.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Pow(D d, V x, float n) {
+  V r = Exp2(d, hn::Mul(hn::Set(d, n), Log2(d, x)));
+  r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
+  return hn::IfThenElse(hn::Gt(x, hn::Zero(d)), r, hn::Zero(d));
+}
+
+}  // namespace tessera::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // TESSERA_SIMD_DETMATH_INL_H_

@@ -1,0 +1,228 @@
+// The raster kernel: one set-up triangle into one tile, N pixels of a row per vector.
+//
+//   coverage : per row span, the three edges at its two ends (64-bit, scalar) reject the
+//              span, accept it, or — for an edge crossing it — are evaluated lane by lane in
+//              32 bits, which the end values prove exact (64-bit scalar lanes otherwise)
+//   depth    : z plane per lane, clamp, LESS against the tile
+//   fragment : shadeFragment() of fragment.h per lane, in its exact order of operations
+//   write    : colour and depth stored under the lane mask
+#if defined(TESSERA_SIMD_RASTER_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TESSERA_SIMD_RASTER_INL_H_
+#undef TESSERA_SIMD_RASTER_INL_H_
+#else
+#define TESSERA_SIMD_RASTER_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include "shade-inl.h"
+#include "tessera/simd/fragment.h"
+#include "texture-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace tessera::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using DU = hn::RebindToUnsigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using VU = hn::Vec<DU>;
+using MF = hn::Mask<DF>;
+constexpr size_t kMaxLanes = 64 / sizeof(float);  // the widest target: AVX-512
+
+HWY_INLINE VF EvalPlane(DF d, const Plane& p, VF dx, VF dy) {
+  return hn::Add(hn::Add(hn::Set(d, p.a0), hn::Mul(hn::Set(d, p.dadx), dx)), hn::Mul(hn::Set(d, p.dady), dy));
+}
+
+HWY_INLINE VF Clamp01(DF d, VF c) {
+  c = hn::IfThenElse(hn::Gt(c, hn::Zero(d)), c, hn::Zero(d));
+  return hn::IfThenElse(hn::Lt(c, hn::Set(d, 1.0f)), c, hn::Set(d, 1.0f));
+}
+
+// (float(px) + 0.5) - origin for the lanes' pixel columns px.
+HWY_INLINE VF PixelDx(DF d, const TriangleSetup& t, VI px) {
+  return hn::Sub(hn::Add(hn::ConvertTo(d, px), hn::Set(d, 0.5f)), hn::Set(d, t.origin_x));
+}
+
+// Coverage of pixels gx .. gx+count-1 of row py (cy = its 16.8 centre).
+HWY_INLINE MF SpanCoverage(DF d, const TriangleSetup& t, int32_t gx, int32_t count, int64_t cy) {
+  const DI di;
+  const DU du;
+  MF covered = hn::FirstN(d, size_t(count));
+  const int64_t cx0 = int64_t(gx) * 256 + 128, cx1 = int64_t(gx + count - 1) * 256 + 128;
+  for (int e = 0; e < 3; ++e) {
+    const int64_t e0 = edgeValue(t, e, cx0, cy), e1 = edgeValue(t, e, cx1, cy);
+    if (e0 < 0 && e1 < 0) return hn::FirstN(d, 0);
+    if (e0 >= 0 && e1 >= 0) continue;
+    const int64_t limit = int64_t(1) << 30;
+    if (e0 > -limit && e0 < limit && e1 > -limit && e1 < limit) {
+      // E(lane i) = e0 - i * step, |i * step| <= |e0 - e1| < 2^31 on the counted lanes;
+      // unsigned arithmetic keeps the (masked-off) lanes past `count` defined.
+      const int j = e == 2 ? 0 : e + 1;
+      const uint32_t step = uint32_t(int64_t(t.y[j] - t.y[e]) * 256);
+      const VU ev = hn::Sub(hn::Set(du, uint32_t(e0)), hn::Mul(hn::Iota(du, 0), hn::Set(du, step)));
+      covered = hn::And(covered, hn::RebindMask(d, hn::Not(hn::Lt(hn::BitCast(di, ev), hn::Zero(di)))));
+    } else {  // an edge too long for 32 bits: lane by lane in 64 bits
+      HWY_ALIGN int32_t in[kMaxLanes] = {};
+      for (int32_t i = 0; i < count; ++i)
+        in[i] = edgeValue(t, e, int64_t(gx + i) * 256 + 128, cy) >= 0 ? -1 : 0;
+      covered = hn::And(covered, hn::RebindMask(d, hn::MaskFromVec(hn::Load(di, in))));
+    }
+  }
+  return covered;
+}
+
+// uv of varying pair k at pixel columns qx of row qy: fragmentUv() per lane.
+HWY_INLINE void QuadUv(DF d, const TriangleSetup& t, int32_t k, VI qx, int32_t qy, VF uv[2]) {
+  const VF dx = PixelDx(d, t, qx);
+  const VF dy = hn::Set(d, pixelDy(t, qy));
+  const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
+  uv[0] = hn::Mul(EvalPlane(d, t.attr[k], dx, dy), w);
+  uv[1] = hn::Mul(EvalPlane(d, t.attr[k + 1], dx, dy), w);
+}
+
+HWY_INLINE VU EncodeChannel(DF d, const DrawParams& p, VF c) {
+  const DI di;
+  const DU du;
+  if (p.srgb) {
+    const VF s = hn::Sqrt(Clamp01(d, c));
+    const VI index = hn::ConvertTo(di, hn::Add(hn::Mul(s, hn::Set(d, 4096.0f)), hn::Set(d, 0.5f)));
+    return hn::GatherIndex(du, srgbEncodeTable(), index);
+  }
+  const VF x = hn::Mul(Clamp01(d, c), hn::Set(d, 255.0f));
+  const VF magic = hn::Set(d, 12582912.0f);
+  return hn::BitCast(du, hn::ConvertTo(di, hn::Sub(hn::Add(x, magic), magic)));
+}
+
+// shadeFragment() for the lanes in `pass` at columns px of row py. Returns the lanes kept
+// by the alpha test and their colours in *rgba (dst: the current colours).
+HWY_INLINE MF ShadeSpan(DF d, const TriangleSetup& t, const DrawParams& p, VI px, int32_t py,
+                        MF pass, VU dst, VU* rgba) {
+  const DI di;
+  const DU du;
+  const VF dx = PixelDx(d, t, px);
+  const VF dy = hn::Set(d, pixelDy(t, py));
+  const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
+  auto varying = [&](int k) { return hn::Mul(EvalPlane(d, t.attr[k], dx, dy), w); };
+
+  VF albedo[4];
+  for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
+  if (p.texture) {
+    const int32_t k = p.uv_varying;
+    const VF u = varying(k), v = varying(k + 1);
+    const VI qx = hn::And(px, hn::Set(di, ~1));
+    const int32_t qy = py & ~1;
+    VF q00[2], q10[2], q01[2];
+    QuadUv(d, t, k, qx, qy, q00);
+    QuadUv(d, t, k, hn::Add(qx, hn::Set(di, 1)), qy, q10);
+    QuadUv(d, t, k, qx, qy + 1, q01);
+    const TexLevel& base = p.texture->levels[0];
+    const VI lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]),
+                              hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
+    VU texel[4];
+    SampleTexture(d, *p.texture, u, v, lod8, pass, texel);
+    const VF scale = hn::Set(d, 65535.0f);
+    for (int c = 0; c < 4; ++c)
+      albedo[c] = hn::Mul(albedo[c], hn::Div(hn::ConvertTo(d, hn::BitCast(di, texel[c])), scale));
+  }
+  if (p.has_color)
+    for (int c = 0; c < 4; ++c) albedo[c] = hn::Mul(albedo[c], varying(kColor + c));
+  MF keep = pass;
+  if (p.alpha_mode == AlphaMode::kMask)
+    keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);
+  if (hn::AllFalse(d, keep)) return keep;
+
+  VF dl[3], sl[3];
+  switch (p.shading) {
+    case ShadingMode::kFlat:
+      for (int c = 0; c < 3; ++c) {
+        dl[c] = hn::Set(d, t.flat_d[c]);
+        sl[c] = hn::Set(d, t.flat_s[c]);
+      }
+      break;
+    case ShadingMode::kGouraud: {
+      const int base = (t.back_facing && p.flip_back_normals) ? kGouraudBack : kGouraudFront;
+      for (int c = 0; c < 3; ++c) {
+        dl[c] = varying(base + c);
+        sl[c] = varying(base + 3 + c);
+      }
+      break;
+    }
+    case ShadingMode::kPhong: {
+      const VF pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
+      VF n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
+      Normalize3(d, n);
+      if (t.back_facing && p.flip_back_normals)
+        for (VF& c : n) c = hn::Neg(c);
+      PhongLight(d, *p.lighting, pos, n, dl, sl);
+      break;
+    }
+  }
+  VU out = hn::Set(du, 0xFF000000u);
+  for (int c = 0; c < 3; ++c) {
+    VF color = hn::Add(hn::Add(hn::Mul(hn::Set(d, p.ambient_ka[c]), albedo[c]), hn::Mul(albedo[c], dl[c])), sl[c]);
+    if (p.alpha_mode == AlphaMode::kBlend) {
+      const VU old = hn::And(hn::ShiftRightSame(dst, 8 * c), hn::Set(du, 255u));
+      const VF prev = p.srgb ? hn::Div(hn::ConvertTo(d, hn::BitCast(di, hn::GatherIndex(du, srgbDecodeTable(), hn::BitCast(di, old)))),
+                                       hn::Set(d, 65535.0f))
+                             : hn::Div(hn::ConvertTo(d, hn::BitCast(di, old)), hn::Set(d, 255.0f));
+      const VF a = Clamp01(d, albedo[3]);
+      color = hn::Add(hn::Mul(Clamp01(d, color), a), hn::Mul(prev, hn::Sub(hn::Set(d, 1.0f), a)));
+    }
+    out = hn::Or(out, hn::ShiftLeftSame(EncodeChannel(d, p, color), 8 * c));
+  }
+  *rgba = out;
+  return keep;
+}
+
+HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+  const DF d;
+  const DI di;
+  const DU du;
+  const int32_t n = int32_t(hn::Lanes(d));
+  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
+  const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
+  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
+  const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
+  const bool blend = p.alpha_mode == AlphaMode::kBlend;
+  uint64_t shaded = 0;
+  for (int32_t py = y_lo; py <= y_hi; ++py) {
+    const int64_t cy = int64_t(py) * 256 + 128;
+    const VF dy = hn::Set(d, pixelDy(t, py));
+    const size_t row = size_t(py - tile.y0) * size_t(tile.stride);
+    for (int32_t gx = x_lo; gx <= x_hi; gx += n) {
+      const int32_t count = x_hi - gx + 1 < n ? x_hi - gx + 1 : n;
+      const MF covered = SpanCoverage(d, t, gx, count, cy);
+      if (hn::AllFalse(d, covered)) continue;
+      if (tile.coverage_count) {
+        HWY_ALIGN int32_t lanes[kMaxLanes];
+        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, covered)), di, lanes);
+        uint32_t* counts = tile.coverage_count + size_t(py) * size_t(tile.frame_width) + size_t(gx);
+        for (int32_t i = 0; i < count; ++i) counts[i] += lanes[i] ? 1u : 0u;
+      }
+      const VI px = hn::Iota(di, gx);
+      float* depth = tile.depth + row + size_t(gx - tile.x0);
+      uint32_t* color = tile.color + row + size_t(gx - tile.x0);
+      VF z = EvalPlane(d, t.z, PixelDx(d, t, px), dy);
+      z = Clamp01(d, z);
+      const VF old_z = hn::LoadU(d, depth);
+      const MF pass = hn::And(covered, hn::Lt(z, old_z));
+      if (hn::AllFalse(d, pass)) continue;
+      const VU dst = hn::LoadU(du, color);
+      VU rgba;
+      const MF keep = ShadeSpan(d, t, p, px, py, pass, dst, &rgba);
+      if (hn::AllFalse(d, keep)) continue;
+      hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
+      if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
+      shaded += hn::CountTrue(d, keep);
+    }
+  }
+  if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
+}
+
+}  // namespace tessera::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // TESSERA_SIMD_RASTER_INL_H_
