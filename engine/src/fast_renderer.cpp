@@ -17,7 +17,7 @@
 namespace tessera::pipeline {
 namespace {
 
-constexpr size_t kBatch = 1 << 14;  // triangle records per batch (~7 MiB)
+constexpr size_t kBatch = 1 << 12;  // triangle records per batch (~2 MiB, mostly cache-resident)
 constexpr int kRowPadding = 16;     // lets kernels load/store whole vectors at row ends
 
 constexpr uint32_t kClearColor = 0xFF000000u;

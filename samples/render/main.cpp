@@ -37,7 +37,10 @@ With no scene, renders the built-in demo scene.
   --cull auto|back|none    auto = per material doubleSided (auto)
   --linear                 no sRGB conversion (texel bytes used as they are)
   --crease DEG             crease angle for generated normals (60; 180 = smooth)
-  --path reference         render path (reference)
+  --path fast|reference    render path: binned SIMD tiles, or the naive scalar oracle (fast)
+  --isa NAME               fast path instruction set: best|avx3_dl|avx3|avx2|sse4|ssse3|
+                           scalar|emu128 (best); one this CPU or build lacks is an error
+  --tile N                 fast path tile size, a power of two in 8..256 (64)
   --sphere N | --grid N    the llvmpipe peer's procedural scenes
   --depth-out FILE         raw little-endian float32 depth, row-major, top row first
   --frames K               time K frames after 2 warm-up frames, print one JSON line
@@ -62,6 +65,28 @@ struct Options {
   int frames = 0;
   tessera::RenderOptions render;
 };
+
+std::string availableIsaList() {
+  std::string r;
+  for (tessera::Isa i : tessera::availableIsas()) r += std::string(r.empty() ? "" : ",") + tessera::isaName(i);
+  return r;
+}
+
+// A JSON string literal (quotes, backslashes and control characters escaped).
+std::string jsonString(const std::string& s) {
+  std::string r = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') r += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      r += b;
+    } else {
+      r += c;
+    }
+  }
+  return r + "\"";
+}
 
 float parseFloat(const char* s, const char* flag) {
   char* end = nullptr;
@@ -113,6 +138,7 @@ Options parseArgs(int argc, char** argv) {
     };
     if (!std::strcmp(a, "--help") || !std::strcmp(a, "-h")) {
       std::fputs(kUsage, stdout);
+      std::printf("\ninstruction sets available here: %s\n", availableIsaList().c_str());
       std::exit(0);
     } else if (!std::strcmp(a, "-o") || !std::strcmp(a, "--out")) o.out = value();
     else if (!std::strcmp(a, "--width")) o.width = parseInt(value(), a, 1, 16384);
@@ -160,7 +186,14 @@ Options parseArgs(int argc, char** argv) {
       if (o.crease < 0 || o.crease > 180) throw UsageError{"--crease: expected 0..180 degrees"};
     } else if (!std::strcmp(a, "--path"))
       o.render.path = parseChoice<RenderPath>(value(), a, {{"reference", RenderPath::kReference}, {"fast", RenderPath::kFast}});
-    else if (!std::strcmp(a, "--sphere")) o.sphere = parseInt(value(), a, 3, 8192);
+    else if (!std::strcmp(a, "--isa")) {
+      const char* v = value();
+      if (!parseIsa(v, &o.render.isa))
+        throw UsageError{std::string("--isa: expected best|avx3_dl|avx3|avx2|sse4|ssse3|scalar|emu128, got ") + v};
+    } else if (!std::strcmp(a, "--tile")) {
+      o.render.tile_size = parseInt(value(), a, 8, 256);
+      if (o.render.tile_size & (o.render.tile_size - 1)) throw UsageError{"--tile: expected a power of two in 8..256"};
+    } else if (!std::strcmp(a, "--sphere")) o.sphere = parseInt(value(), a, 3, 8192);
     else if (!std::strcmp(a, "--grid")) o.grid = parseInt(value(), a, 1, 8192);
     else if (!std::strcmp(a, "--depth-out")) o.depth_out = value();
     else if (!std::strcmp(a, "--frames")) o.frames = parseInt(value(), a, 1, 100000);
@@ -292,15 +325,18 @@ int run(const Options& o) {
     const size_t n = sorted.size();
     const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
     const char* shading[] = {"flat", "gouraud", "phong"};
-    std::printf("{\"renderer\":\"tessera\",\"path\":\"reference\",\"threads\":1,\"width\":%d,\"height\":%d,"
+    const bool fast = stats.path == RenderPath::kFast;
+    std::printf("{\"renderer\":\"tessera\",\"path\":\"%s\",\"isa\":\"%s\",\"isa_available\":\"%s\","
+                "\"tile\":%d,\"threads\":1,\"width\":%d,\"height\":%d,"
                 "\"triangles\":%llu,\"frames\":%d,\"ms_per_frame_median\":%.3f,\"ms_per_frame_min\":%.3f,"
-                "\"scene\":\"%s\",\"shading\":\"%s\",\"srgb\":%s,\"pixels_shaded\":%llu,"
+                "\"scene\":%s,\"shading\":\"%s\",\"srgb\":%s,\"pixels_shaded\":%llu,"
                 "\"camera\":{\"eye\":%s,\"target\":%s,\"up\":%s,\"fovy\":%g,\"near\":%.7g,\"far\":%.7g}}\n",
-                o.width, o.height, (unsigned long long)stats.triangles_in, o.frames, median, sorted[0],
-                scene_name.c_str(), shading[int(o.render.shading)], o.render.srgb ? "true" : "false",
-                (unsigned long long)stats.pixels_shaded, jsonVec(camera.eye).c_str(),
-                jsonVec(camera.target).c_str(), jsonVec(camera.up).c_str(), camera.fovy_degrees,
-                camera.znear, camera.zfar);
+                fast ? "fast" : "reference", fast ? isaName(stats.isa) : "none", availableIsaList().c_str(),
+                o.render.tile_size, o.width, o.height, (unsigned long long)stats.triangles_in, o.frames, median,
+                sorted[0], jsonString(scene_name).c_str(), shading[int(o.render.shading)],
+                o.render.srgb ? "true" : "false", (unsigned long long)stats.pixels_shaded,
+                jsonVec(camera.eye).c_str(), jsonVec(camera.target).c_str(), jsonVec(camera.up).c_str(),
+                camera.fovy_degrees, camera.znear, camera.zfar);
   }
   return 0;
 }

@@ -12,6 +12,9 @@
 HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 
+using DF = hn::ScalableTag<float>;
+using VF = hn::Vec<DF>;
+
 void PowArray(const float* x, float n, float* out, size_t count) {
   const DF d;
   const size_t lanes = hn::Lanes(d);

@@ -23,33 +23,42 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-using DF = hn::ScalableTag<float>;
-using DI = hn::RebindToSigned<DF>;
-using DU = hn::RebindToUnsigned<DF>;
-using VF = hn::Vec<DF>;
-using VI = hn::Vec<DI>;
-using VU = hn::Vec<DU>;
-using MF = hn::Mask<DF>;
+// Every function is a template over the float descriptor D: full vectors for most
+// triangles, 4 lanes for narrow ones (the same per-lane operations, so the same bits).
+#define TESSERA_TYPES(D)                  \
+  using DI = hn::RebindToSigned<D>;       \
+  using DU = hn::RebindToUnsigned<D>;     \
+  using VF = hn::Vec<D>;                  \
+  using VI = hn::Vec<DI>;                 \
+  using VU = hn::Vec<DU>;                 \
+  using MF = hn::Mask<D>;                 \
+  const DI di;                            \
+  const DU du;                            \
+  (void)di;                               \
+  (void)du
 constexpr size_t kMaxLanes = 64 / sizeof(float);  // the widest target: AVX-512
 
-HWY_INLINE VF EvalPlane(DF d, const Plane& p, VF dx, VF dy) {
+template <class D, class VF = hn::Vec<D>>
+HWY_INLINE VF EvalPlane(D d, const Plane& p, VF dx, VF dy) {
   return hn::Add(hn::Add(hn::Set(d, p.a0), hn::Mul(hn::Set(d, p.dadx), dx)), hn::Mul(hn::Set(d, p.dady), dy));
 }
 
-HWY_INLINE VF Clamp01(DF d, VF c) {
+template <class D, class VF = hn::Vec<D>>
+HWY_INLINE VF Clamp01(D d, VF c) {
   c = hn::IfThenElse(hn::Gt(c, hn::Zero(d)), c, hn::Zero(d));
   return hn::IfThenElse(hn::Lt(c, hn::Set(d, 1.0f)), c, hn::Set(d, 1.0f));
 }
 
 // (float(px) + 0.5) - origin for the lanes' pixel columns px.
-HWY_INLINE VF PixelDx(DF d, const TriangleSetup& t, VI px) {
+template <class D, class VI>
+HWY_INLINE hn::Vec<D> PixelDx(D d, const TriangleSetup& t, VI px) {
   return hn::Sub(hn::Add(hn::ConvertTo(d, px), hn::Set(d, 0.5f)), hn::Set(d, t.origin_x));
 }
 
 // Coverage of pixels gx .. gx+count-1 of row py (cy = its 16.8 centre).
-HWY_INLINE MF SpanCoverage(DF d, const TriangleSetup& t, int32_t gx, int32_t count, int64_t cy) {
-  const DI di;
-  const DU du;
+template <class D>
+HWY_INLINE hn::Mask<D> SpanCoverage(D d, const TriangleSetup& t, int32_t gx, int32_t count, int64_t cy) {
+  TESSERA_TYPES(D);
   MF covered = hn::FirstN(d, size_t(count));
   const int64_t cx0 = int64_t(gx) * 256 + 128, cx1 = int64_t(gx + count - 1) * 256 + 128;
   for (int e = 0; e < 3; ++e) {
@@ -75,7 +84,8 @@ HWY_INLINE MF SpanCoverage(DF d, const TriangleSetup& t, int32_t gx, int32_t cou
 }
 
 // uv of varying pair k at pixel columns qx of row qy: fragmentUv() per lane.
-HWY_INLINE void QuadUv(DF d, const TriangleSetup& t, int32_t k, VI qx, int32_t qy, VF uv[2]) {
+template <class D, class VI, class VF = hn::Vec<D>>
+HWY_INLINE void QuadUv(D d, const TriangleSetup& t, int32_t k, VI qx, int32_t qy, VF uv[2]) {
   const VF dx = PixelDx(d, t, qx);
   const VF dy = hn::Set(d, pixelDy(t, qy));
   const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
@@ -83,9 +93,9 @@ HWY_INLINE void QuadUv(DF d, const TriangleSetup& t, int32_t k, VI qx, int32_t q
   uv[1] = hn::Mul(EvalPlane(d, t.attr[k + 1], dx, dy), w);
 }
 
-HWY_INLINE VU EncodeChannel(DF d, const DrawParams& p, VF c) {
-  const DI di;
-  const DU du;
+template <class D>
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> EncodeChannel(D d, const DrawParams& p, hn::Vec<D> c) {
+  TESSERA_TYPES(D);
   if (p.srgb) {
     const VF s = hn::Sqrt(Clamp01(d, c));
     const VI index = hn::ConvertTo(di, hn::Add(hn::Mul(s, hn::Set(d, 4096.0f)), hn::Set(d, 0.5f)));
@@ -98,10 +108,12 @@ HWY_INLINE VU EncodeChannel(DF d, const DrawParams& p, VF c) {
 
 // shadeFragment() for the lanes in `pass` at columns px of row py. Returns the lanes kept
 // by the alpha test and their colours in *rgba (dst: the current colours).
-HWY_INLINE MF ShadeSpan(DF d, const TriangleSetup& t, const DrawParams& p, VI px, int32_t py,
-                        MF pass, VU dst, VU* rgba) {
-  const DI di;
-  const DU du;
+template <class D>
+HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& p,
+                                 hn::Vec<hn::RebindToSigned<D>> px, int32_t py, hn::Mask<D> pass,
+                                 hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba) {
+  TESSERA_TYPES(D);
   const VF dx = PixelDx(d, t, px);
   const VF dy = hn::Set(d, pixelDy(t, py));
   const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
@@ -177,10 +189,9 @@ HWY_INLINE MF ShadeSpan(DF d, const TriangleSetup& t, const DrawParams& p, VI px
   return keep;
 }
 
-HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
-  const DF d;
-  const DI di;
-  const DU du;
+template <class D>
+HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+  TESSERA_TYPES(D);
   const int32_t n = int32_t(hn::Lanes(d));
   const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
   const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
@@ -220,6 +231,18 @@ HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, co
     }
   }
   if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
+}
+
+// Triangles at most 4 pixels wide in the tile use 4-lane vectors: most lanes of a full
+// AVX-512 vector would be masked off.
+HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
+  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
+  if (x_hi - x_lo < 4) {
+    RasterTriangleWith(hn::CappedTag<float, 4>(), t, p, tile);
+  } else {
+    RasterTriangleWith(hn::ScalableTag<float>(), t, p, tile);
+  }
 }
 
 }  // namespace tessera::simd::HWY_NAMESPACE
