@@ -11,6 +11,7 @@
 #include <hwy/highway.h>
 
 #include "detmath-inl.h"
+#include "tessera/simd/color.h"
 #include "tessera/simd/texture.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -79,7 +80,8 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) 
                                    hn::Set(d, 256.0f)));
 }
 
-// Four channels of 16-bit unorm texels, decoded through the view's tables.
+// Four channels of 16-bit unorm texels, decoded through the view's tables. The linear table
+// is x * 257 by construction, so it is computed instead of gathered (alpha always is).
 template <class DU, class VI>
 HWY_INLINE void FetchTexels(DU du, const TextureView& t, const TexLevel& l, VI x, VI y,
                             hn::Vec<DU> out[4]) {
@@ -87,10 +89,13 @@ HWY_INLINE void FetchTexels(DU du, const TextureView& t, const TexLevel& l, VI x
   const VI index = hn::Add(hn::Mul(y, hn::Set(di, l.width)), x);
   const auto texel = hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), index);
   const auto byte = hn::Set(du, 255u);
-  out[0] = hn::GatherIndex(du, t.rgb_lut, hn::BitCast(di, hn::And(texel, byte)));
-  out[1] = hn::GatherIndex(du, t.rgb_lut, hn::BitCast(di, hn::And(hn::ShiftRight<8>(texel), byte)));
-  out[2] = hn::GatherIndex(du, t.rgb_lut, hn::BitCast(di, hn::And(hn::ShiftRight<16>(texel), byte)));
-  out[3] = hn::GatherIndex(du, t.alpha_lut, hn::BitCast(di, hn::ShiftRight<24>(texel)));
+  const auto k257 = hn::Set(du, 257u);
+  const hn::Vec<DU> c[3] = {hn::And(texel, byte), hn::And(hn::ShiftRight<8>(texel), byte),
+                            hn::And(hn::ShiftRight<16>(texel), byte)};
+  const bool linear = t.rgb_lut == linearDecodeTable();
+  for (int i = 0; i < 3; ++i)
+    out[i] = linear ? hn::Mul(c[i], k257) : hn::GatherIndex(du, t.rgb_lut, hn::BitCast(di, c[i]));
+  out[3] = hn::Mul(hn::ShiftRight<24>(texel), k257);
 }
 
 template <class D, class V = hn::Vec<D>>

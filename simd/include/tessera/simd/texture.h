@@ -37,7 +37,7 @@ struct TextureView {
   const TexLevel* levels;    // level 0 first, each half the previous (rounded down, >= 1)
   int32_t level_count;       // >= 1
   const uint32_t* rgb_lut;   // 256 entries: srgbDecodeTable() or linearDecodeTable()
-  const uint32_t* alpha_lut; // linearDecodeTable()
+  const uint32_t* alpha_lut; // linearDecodeTable() (the SIMD kernel assumes it)
   SamplerState sampler;
 };
 
