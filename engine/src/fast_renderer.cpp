@@ -1,7 +1,14 @@
 // The fast path: triangles are set up in submission order, binned into square tiles, and
-// each tile is rasterized and shaded by the SIMD kernel from its own colour and depth
+// each tile is rasterized and shaded by the SIMD kernels from its own colour and depth
 // memory, then resolved to the framebuffer once. Bins keep submission order, so the result
 // equals the reference byte for byte.
+//
+// Opaque triangles are shaded deferred: the visibility kernel records, per pixel, the last
+// triangle that passed the depth test, and the resolve kernel shades each such pixel once
+// with full vectors. That is the forward result exactly (an opaque fragment's colour does not
+// depend on what it covers), without shading hidden fragments or running mostly-empty
+// vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
+// after the pending opaque pixels of the tile have been resolved.
 //
 // Memory: the frame in tile-major order (colour + depth), plus a batch of at most kBatch
 // triangle records and their bins; a scene with more triangles is rasterized in batches.
@@ -26,6 +33,7 @@ struct Tiles {
   int size = 0, columns = 0, rows = 0, stride = 0;
   std::vector<uint32_t> color;
   std::vector<float> depth;
+  std::vector<uint32_t> ids;
   std::vector<uint8_t> touched;
   size_t tileElements() const { return size_t(size) * stride; }
 };
@@ -44,6 +52,7 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
   const int tx = index % tiles.columns, ty = index / tiles.columns;
   t.color = tiles.color.data() + size_t(index) * tiles.tileElements();
   t.depth = tiles.depth.data() + size_t(index) * tiles.tileElements();
+  t.ids = tiles.ids.data() + size_t(index) * tiles.tileElements();
   t.x0 = tx * tiles.size;
   t.y0 = ty * tiles.size;
   t.width = std::min(tiles.size, fb.width - t.x0);
@@ -69,6 +78,7 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   const size_t tile_count = size_t(tiles.columns) * tiles.rows;
   tiles.color.resize(tile_count * tiles.tileElements());
   tiles.depth.resize(tile_count * tiles.tileElements());
+  tiles.ids.resize(tile_count * tiles.tileElements());
   tiles.touched.assign(tile_count, 0);
 
   std::vector<simd::TextureView> views(draws.size());
@@ -92,9 +102,22 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
       if (!tiles.touched[tile]) {
         std::fill_n(target.color, tiles.tileElements(), kClearColor);
         std::fill_n(target.depth, tiles.tileElements(), 1.0f);
+        std::fill_n(target.ids, tiles.tileElements(), simd::kNoRecord);
         tiles.touched[tile] = 1;
       }
-      for (uint32_t r : bins[tile]) kernels.raster_triangle(records[r], params[record_draw[r]], target);
+      bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
+      for (uint32_t r : bins[tile]) {
+        const simd::DrawParams& p = params[record_draw[r]];
+        if (p.alpha_mode == simd::AlphaMode::kOpaque) {
+          kernels.visibility_triangle(records[r], r, target);
+          pending = true;
+          continue;
+        }
+        if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
+        pending = false;
+        kernels.raster_triangle(records[r], p, target);
+      }
+      if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
       bins[tile].clear();
     }
     records.clear();

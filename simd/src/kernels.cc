@@ -49,6 +49,8 @@ HWY_AFTER_NAMESPACE();
 namespace tessera::simd {
 
 HWY_EXPORT(RasterTriangle);
+HWY_EXPORT(VisibilityTriangle);
+HWY_EXPORT(ResolveTile);
 HWY_EXPORT(PowArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
@@ -76,11 +78,13 @@ struct Table {
       k.target = target;
       k.name = hwy::TargetName(target);
       k.raster_triangle = HWY_DISPATCH_TABLE(RasterTriangle)[i];
+      k.visibility_triangle = HWY_DISPATCH_TABLE(VisibilityTriangle)[i];
+      k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.compiled_target) continue;
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.compiled_target) continue;
       by_bit[bit] = k;
       present[bit] = true;
     }

@@ -13,6 +13,8 @@
 #define TESSERA_SIMD_RASTER_INL_H_
 #endif
 
+#include <cstddef>
+
 #include <hwy/highway.h>
 
 #include "shade-inl.h"
@@ -25,23 +27,12 @@ namespace hn = hwy::HWY_NAMESPACE;
 
 // Every function is a template over the float descriptor D: full vectors for most
 // triangles, 4 lanes for narrow ones (the same per-lane operations, so the same bits).
-#define TESSERA_TYPES(D)                  \
-  using DI = hn::RebindToSigned<D>;       \
-  using DU = hn::RebindToUnsigned<D>;     \
-  using VF = hn::Vec<D>;                  \
-  using VI = hn::Vec<DI>;                 \
-  using VU = hn::Vec<DU>;                 \
-  using MF = hn::Mask<D>;                 \
-  const DI di;                            \
-  const DU du;                            \
-  (void)di;                               \
+#define TESSERA_TAGS(D)              \
+  const hn::RebindToSigned<D> di;    \
+  const hn::RebindToUnsigned<D> du;  \
+  (void)di;                          \
   (void)du
 constexpr size_t kMaxLanes = 64 / sizeof(float);  // the widest target: AVX-512
-
-template <class D, class VF = hn::Vec<D>>
-HWY_INLINE VF EvalPlane(D d, const Plane& p, VF dx, VF dy) {
-  return hn::Add(hn::Add(hn::Set(d, p.a0), hn::Mul(hn::Set(d, p.dadx), dx)), hn::Mul(hn::Set(d, p.dady), dy));
-}
 
 template <class D, class VF = hn::Vec<D>>
 HWY_INLINE VF Clamp01(D d, VF c) {
@@ -49,16 +40,12 @@ HWY_INLINE VF Clamp01(D d, VF c) {
   return hn::IfThenElse(hn::Lt(c, hn::Set(d, 1.0f)), c, hn::Set(d, 1.0f));
 }
 
-// (float(px) + 0.5) - origin for the lanes' pixel columns px.
-template <class D, class VI>
-HWY_INLINE hn::Vec<D> PixelDx(D d, const TriangleSetup& t, VI px) {
-  return hn::Sub(hn::Add(hn::ConvertTo(d, px), hn::Set(d, 0.5f)), hn::Set(d, t.origin_x));
-}
-
 // Coverage of pixels gx .. gx+count-1 of row py (cy = its 16.8 centre).
 template <class D>
 HWY_INLINE hn::Mask<D> SpanCoverage(D d, const TriangleSetup& t, int32_t gx, int32_t count, int64_t cy) {
-  TESSERA_TYPES(D);
+  TESSERA_TAGS(D);
+  using MF = hn::Mask<D>;
+  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
   MF covered = hn::FirstN(d, size_t(count));
   const int64_t cx0 = int64_t(gx) * 256 + 128, cx1 = int64_t(gx + count - 1) * 256 + 128;
   for (int e = 0; e < 3; ++e) {
@@ -83,19 +70,80 @@ HWY_INLINE hn::Mask<D> SpanCoverage(D d, const TriangleSetup& t, int32_t gx, int
   return covered;
 }
 
+// ---- where a span's triangle data comes from
+// Offsets, in floats, of the fields the fragment computation reads from a TriangleSetup.
+constexpr size_t kOffOriginX = offsetof(TriangleSetup, origin_x) / 4;
+constexpr size_t kOffOriginY = offsetof(TriangleSetup, origin_y) / 4;
+constexpr size_t kOffZ = offsetof(TriangleSetup, z) / 4;
+constexpr size_t kOffInvW = offsetof(TriangleSetup, inv_w) / 4;
+constexpr size_t kOffAttr = offsetof(TriangleSetup, attr) / 4;
+constexpr size_t kOffFlatD = offsetof(TriangleSetup, flat_d) / 4;
+constexpr size_t kOffFlatS = offsetof(TriangleSetup, flat_s) / 4;
+constexpr size_t kOffBack = offsetof(TriangleSetup, back_facing) / 4;
+constexpr size_t kRecordFloats = sizeof(TriangleSetup) / 4;
+static_assert(sizeof(TriangleSetup) % 4 == 0, "records are gathered as 32-bit words");
+static_assert(sizeof(Plane) == 12, "a plane is three floats");
+
+// One triangle for every lane (forward shading).
+template <class D>
+struct UniformTri {
+  const float* record;
+  explicit UniformTri(const TriangleSetup& t) : record(reinterpret_cast<const float*>(&t)) {}
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const { return hn::Set(d, record[offset]); }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const {
+    return hn::FirstN(d, reinterpret_cast<const TriangleSetup*>(record)->back_facing ? hn::Lanes(d) : 0);
+  }
+};
+
+// Each lane its own triangle, gathered from the batch's records (deferred shading).
+template <class D>
+struct GatheredTri {
+  const float* records;
+  hn::Vec<hn::RebindToSigned<D>> base;  // record index * kRecordFloats per lane
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const {
+    const hn::RebindToSigned<D> di;
+    return hn::GatherIndex(d, records, hn::Add(base, hn::Set(di, int32_t(offset))));
+  }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const {
+    const hn::RebindToSigned<D> di;
+    const auto v = hn::BitCast(di, at(d, kOffBack));
+    return hn::RebindMask(d, hn::Not(hn::Eq(v, hn::Zero(di))));
+  }
+};
+
+// evalPlane() per lane: (a0 + dadx * dx) + dady * dy.
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> EvalPlane(D d, const Tri& tri, size_t offset, hn::Vec<D> dx, hn::Vec<D> dy) {
+  return hn::Add(hn::Add(tri.at(d, offset), hn::Mul(tri.at(d, offset + 1), dx)),
+                 hn::Mul(tri.at(d, offset + 2), dy));
+}
+
+// pixelDx / pixelDy per lane: (float(p) + 0.5) - origin.
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> LaneDx(D d, const Tri& tri, hn::Vec<hn::RebindToSigned<D>> px) {
+  return hn::Sub(hn::Add(hn::ConvertTo(d, px), hn::Set(d, 0.5f)), tri.at(d, kOffOriginX));
+}
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> LaneDy(D d, const Tri& tri, int32_t py) {
+  return hn::Sub(hn::Set(d, float(py) + 0.5f), tri.at(d, kOffOriginY));
+}
+
 // uv of varying pair k at pixel columns qx of row qy: fragmentUv() per lane.
-template <class D, class VI, class VF = hn::Vec<D>>
-HWY_INLINE void QuadUv(D d, const TriangleSetup& t, int32_t k, VI qx, int32_t qy, VF uv[2]) {
-  const VF dx = PixelDx(d, t, qx);
-  const VF dy = hn::Set(d, pixelDy(t, qy));
-  const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
-  uv[0] = hn::Mul(EvalPlane(d, t.attr[k], dx, dy), w);
-  uv[1] = hn::Mul(EvalPlane(d, t.attr[k + 1], dx, dy), w);
+template <class D, class Tri>
+HWY_INLINE void QuadUv(D d, const Tri& tri, int32_t k, hn::Vec<hn::RebindToSigned<D>> qx,
+                       int32_t qy, hn::Vec<D> uv[2]) {
+  const hn::Vec<D> dx = LaneDx(d, tri, qx);
+  const hn::Vec<D> dy = LaneDy(d, tri, qy);
+  const hn::Vec<D> w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, tri, kOffInvW, dx, dy));
+  uv[0] = hn::Mul(EvalPlane(d, tri, kOffAttr + 3 * k, dx, dy), w);
+  uv[1] = hn::Mul(EvalPlane(d, tri, kOffAttr + 3 * (k + 1), dx, dy), w);
 }
 
 template <class D>
 HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> EncodeChannel(D d, const DrawParams& p, hn::Vec<D> c) {
-  TESSERA_TYPES(D);
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
   if (p.srgb) {
     const VF s = hn::Sqrt(Clamp01(d, c));
     const VI index = hn::ConvertTo(di, hn::Add(hn::Mul(s, hn::Set(d, 4096.0f)), hn::Set(d, 0.5f)));
@@ -108,16 +156,20 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> EncodeChannel(D d, const DrawParams&
 
 // shadeFragment() for the lanes in `pass` at columns px of row py. Returns the lanes kept
 // by the alpha test and their colours in *rgba (dst: the current colours).
-template <class D>
-HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& p,
+template <class D, class Tri>
+HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
                                  hn::Vec<hn::RebindToSigned<D>> px, int32_t py, hn::Mask<D> pass,
                                  hn::Vec<hn::RebindToUnsigned<D>> dst,
                                  hn::Vec<hn::RebindToUnsigned<D>>* rgba) {
-  TESSERA_TYPES(D);
-  const VF dx = PixelDx(d, t, px);
-  const VF dy = hn::Set(d, pixelDy(t, py));
-  const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, t.inv_w, dx, dy));
-  auto varying = [&](int k) { return hn::Mul(EvalPlane(d, t.attr[k], dx, dy), w); };
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
+  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
+  using MF = hn::Mask<D>;
+  const VF dx = LaneDx(d, tri, px);
+  const VF dy = LaneDy(d, tri, py);
+  const VF w = hn::Div(hn::Set(d, 1.0f), EvalPlane(d, tri, kOffInvW, dx, dy));
+  auto varying = [&](int k) { return hn::Mul(EvalPlane(d, tri, kOffAttr + 3 * size_t(k), dx, dy), w); };
 
   VF albedo[4];
   for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
@@ -127,9 +179,9 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& 
     const VI qx = hn::And(px, hn::Set(di, ~1));
     const int32_t qy = py & ~1;
     VF q00[2], q10[2], q01[2];
-    QuadUv(d, t, k, qx, qy, q00);
-    QuadUv(d, t, k, hn::Add(qx, hn::Set(di, 1)), qy, q10);
-    QuadUv(d, t, k, qx, qy + 1, q01);
+    QuadUv(d, tri, k, qx, qy, q00);
+    QuadUv(d, tri, k, hn::Add(qx, hn::Set(di, 1)), qy, q10);
+    QuadUv(d, tri, k, qx, qy + 1, q01);
     const TexLevel& base = p.texture->levels[0];
     const VI lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]),
                               hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
@@ -150,15 +202,25 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& 
   switch (p.shading) {
     case ShadingMode::kFlat:
       for (int c = 0; c < 3; ++c) {
-        dl[c] = hn::Set(d, t.flat_d[c]);
-        sl[c] = hn::Set(d, t.flat_s[c]);
+        dl[c] = tri.at(d, kOffFlatD + c);
+        sl[c] = tri.at(d, kOffFlatS + c);
       }
       break;
     case ShadingMode::kGouraud: {
-      const int base = (t.back_facing && p.flip_back_normals) ? kGouraudBack : kGouraudFront;
+      // Lanes on back faces of double-sided materials take the flipped-normal lighting.
+      const MF back = p.flip_back_normals ? tri.backFacing(d) : hn::FirstN(d, 0);
+      const bool any_back = !hn::AllFalse(d, back), all_back = hn::AllTrue(d, back);
       for (int c = 0; c < 3; ++c) {
-        dl[c] = varying(base + c);
-        sl[c] = varying(base + 3 + c);
+        if (!any_back) {
+          dl[c] = varying(kGouraudFront + c);
+          sl[c] = varying(kGouraudFront + 3 + c);
+        } else if (all_back) {
+          dl[c] = varying(kGouraudBack + c);
+          sl[c] = varying(kGouraudBack + 3 + c);
+        } else {
+          dl[c] = hn::IfThenElse(back, varying(kGouraudBack + c), varying(kGouraudFront + c));
+          sl[c] = hn::IfThenElse(back, varying(kGouraudBack + 3 + c), varying(kGouraudFront + 3 + c));
+        }
       }
       break;
     }
@@ -166,8 +228,10 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& 
       const VF pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
       VF n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
       Normalize3(d, n);
-      if (t.back_facing && p.flip_back_normals)
-        for (VF& c : n) c = hn::Neg(c);
+      if (p.flip_back_normals) {
+        const MF back = tri.backFacing(d);
+        for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
+      }
       PhongLight(d, *p.lighting, pos, n, dl, sl);
       break;
     }
@@ -191,17 +255,22 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const TriangleSetup& t, const DrawParams& 
 
 template <class D>
 HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
-  TESSERA_TYPES(D);
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
+  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
+  using MF = hn::Mask<D>;
   const int32_t n = int32_t(hn::Lanes(d));
   const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
   const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
   const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
   const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
   const bool blend = p.alpha_mode == AlphaMode::kBlend;
+  const UniformTri<D> tri(t);
   uint64_t shaded = 0;
   for (int32_t py = y_lo; py <= y_hi; ++py) {
     const int64_t cy = int64_t(py) * 256 + 128;
-    const VF dy = hn::Set(d, pixelDy(t, py));
+    const VF dy = LaneDy(d, tri, py);
     const size_t row = size_t(py - tile.y0) * size_t(tile.stride);
     for (int32_t gx = x_lo; gx <= x_hi; gx += n) {
       const int32_t count = x_hi - gx + 1 < n ? x_hi - gx + 1 : n;
@@ -216,14 +285,14 @@ HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawPara
       const VI px = hn::Iota(di, gx);
       float* depth = tile.depth + row + size_t(gx - tile.x0);
       uint32_t* color = tile.color + row + size_t(gx - tile.x0);
-      VF z = EvalPlane(d, t.z, PixelDx(d, t, px), dy);
+      VF z = EvalPlane(d, tri, kOffZ, LaneDx(d, tri, px), dy);
       z = Clamp01(d, z);
       const VF old_z = hn::LoadU(d, depth);
       const MF pass = hn::And(covered, hn::Lt(z, old_z));
       if (hn::AllFalse(d, pass)) continue;
       const VU dst = hn::LoadU(du, color);
       VU rgba;
-      const MF keep = ShadeSpan(d, t, p, px, py, pass, dst, &rgba);
+      const MF keep = ShadeSpan(d, tri, p, px, py, pass, dst, &rgba);
       if (hn::AllFalse(d, keep)) continue;
       hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
       if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
@@ -242,6 +311,106 @@ HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, co
     RasterTriangleWith(hn::CappedTag<float, 4>(), t, p, tile);
   } else {
     RasterTriangleWith(hn::ScalableTag<float>(), t, p, tile);
+  }
+}
+
+// ---- deferred shading of opaque triangles
+
+template <class D>
+HWY_NOINLINE void VisibilityTriangleWith(D d, const TriangleSetup& t, uint32_t record,
+                                         const TileTarget& tile) {
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
+  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
+  using MF = hn::Mask<D>;
+  const int32_t n = int32_t(hn::Lanes(d));
+  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
+  const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
+  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
+  const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
+  const UniformTri<D> tri(t);
+  const VU id = hn::Set(du, record);
+  uint64_t shaded = 0;
+  for (int32_t py = y_lo; py <= y_hi; ++py) {
+    const int64_t cy = int64_t(py) * 256 + 128;
+    const VF dy = LaneDy(d, tri, py);
+    const size_t row = size_t(py - tile.y0) * size_t(tile.stride);
+    for (int32_t gx = x_lo; gx <= x_hi; gx += n) {
+      const int32_t count = x_hi - gx + 1 < n ? x_hi - gx + 1 : n;
+      const MF covered = SpanCoverage(d, t, gx, count, cy);
+      if (hn::AllFalse(d, covered)) continue;
+      if (tile.coverage_count) {
+        HWY_ALIGN int32_t lanes[kMaxLanes];
+        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, covered)), di, lanes);
+        uint32_t* counts = tile.coverage_count + size_t(py) * size_t(tile.frame_width) + size_t(gx);
+        for (int32_t i = 0; i < count; ++i) counts[i] += lanes[i] ? 1u : 0u;
+      }
+      const VI px = hn::Iota(di, gx);
+      float* depth = tile.depth + row + size_t(gx - tile.x0);
+      uint32_t* ids = tile.ids + row + size_t(gx - tile.x0);
+      const VF z = Clamp01(d, EvalPlane(d, tri, kOffZ, LaneDx(d, tri, px), dy));
+      const VF old_z = hn::LoadU(d, depth);
+      const MF pass = hn::And(covered, hn::Lt(z, old_z));
+      if (hn::AllFalse(d, pass)) continue;
+      hn::StoreU(hn::IfThenElse(pass, z, old_z), d, depth);
+      hn::StoreU(hn::IfThenElse(hn::RebindMask(du, pass), id, hn::LoadU(du, ids)), du, ids);
+      shaded += hn::CountTrue(d, pass);
+    }
+  }
+  if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
+}
+
+HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, const TileTarget& tile) {
+  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
+  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
+  if (x_hi - x_lo < 4) {
+    VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
+  } else {
+    VisibilityTriangleWith(hn::ScalableTag<float>(), t, record, tile);
+  }
+}
+
+// Shades every pixel with a recorded triangle, full vectors across triangle boundaries:
+// lanes gather their own triangle's planes, and lanes of different draws are shaded one
+// draw at a time.
+HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* record_draw,
+                              const DrawParams* params, const TileTarget& tile) {
+  const hn::ScalableTag<float> d;
+  TESSERA_TAGS(decltype(d));
+  using VI = hn::Vec<decltype(di)>;
+  using VU = hn::Vec<decltype(du)>;
+  using MF = hn::Mask<decltype(d)>;
+  const int32_t n = int32_t(hn::Lanes(d));
+  const float* base = reinterpret_cast<const float*>(records);
+  const VU none = hn::Set(du, kNoRecord);
+  for (int32_t y = 0; y < tile.height; ++y) {
+    const int32_t py = tile.y0 + y;
+    const size_t row = size_t(y) * size_t(tile.stride);
+    for (int32_t x = 0; x < tile.width; x += n) {
+      uint32_t* ids_at = tile.ids + row + size_t(x);
+      const VU ids = hn::LoadU(du, ids_at);
+      MF todo = hn::And(hn::FirstN(d, size_t(tile.width - x)), hn::RebindMask(d, hn::Not(hn::Eq(ids, none))));
+      if (hn::AllFalse(d, todo)) continue;
+      // Inactive lanes gather from the first active lane's record (any valid index will do).
+      const uint32_t first = hn::ExtractLane(ids, size_t(hn::FindFirstTrue(d, todo)));
+      const VI safe = hn::BitCast(di, hn::IfThenElse(hn::RebindMask(du, todo), ids, hn::Set(du, first)));
+      const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
+      const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
+      const VI px = hn::Iota(di, tile.x0 + x);
+      uint32_t* color_at = tile.color + row + size_t(x);
+      VU color = hn::LoadU(du, color_at);
+      while (!hn::AllFalse(d, todo)) {
+        const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
+        const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
+        VU rgba;
+        const MF keep = ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
+        color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
+        todo = hn::AndNot(here, todo);
+      }
+      hn::StoreU(color, du, color_at);
+      hn::StoreU(none, du, ids_at);
+    }
   }
 }
 

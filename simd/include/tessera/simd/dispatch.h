@@ -16,8 +16,15 @@ namespace tessera::simd {
 struct Kernels {
   int64_t target;    // the HWY_* bit these were compiled for
   const char* name;  // Highway's name of it, e.g. "AVX3_DL"
-  // Draws triangle t into the part of `tile` its bounding box covers.
+  // Draws triangle t into the part of `tile` its bounding box covers (forward shading).
   void (*raster_triangle)(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile);
+  // Deferred shading of opaque triangles, which gives the same bytes: visibility_triangle
+  // does coverage and depth only and records `record` as the pixel's visible triangle;
+  // resolve_tile then shades each recorded pixel once (records[id] drawn with
+  // params[record_draw[id]]) and clears the ids back to kNoRecord.
+  void (*visibility_triangle)(const TriangleSetup& t, uint32_t record, const TileTarget& tile);
+  void (*resolve_tile)(const TriangleSetup* records, const uint32_t* record_draw,
+                       const DrawParams* params, const TileTarget& tile);
   // Array forms of the vector math, for tests and benchmarks against the scalar twins.
   void (*pow_array)(const float* x, float n, float* out, size_t count);
   void (*log2_array)(const float* x, float* out, size_t count);

@@ -41,7 +41,7 @@ struct TriangleSetup {
   int32_t x[3], y[3];       // 16.8 fixed point, ordered so that area2 > 0
   int64_t edge_bias[3];     // 0 for top-left edges, -1 otherwise (edge i: vertex i -> i+1)
   int64_t area2;            // twice the area in 1/65536 pixel^2, > 0
-  bool back_facing;
+  int32_t back_facing;       // 0 or 1 (32 bits so that kernels can gather it)
   int32_t min_x, min_y, max_x, max_y;  // inclusive pixel bounding box, inside the framebuffer
   float origin_x, origin_y; // vertex 0 in pixels
   Plane z;                  // window depth in [0, 1]
@@ -77,6 +77,8 @@ struct DrawParams {
   int32_t uv_varying = kUv0;
 };
 
+inline constexpr uint32_t kNoRecord = 0xFFFFFFFFu;
+
 // A tile of the frame: colour as packed RGBA8 (R in the low byte), depth as float.
 // Pixel (x, y) of the frame, for x0 <= x < x0 + width and y0 <= y < y0 + height, is at
 // index (y - y0) * stride + (x - x0). Rows have at least 16 elements of padding past width,
@@ -85,6 +87,7 @@ struct DrawParams {
 struct TileTarget {
   uint32_t* color;
   float* depth;
+  uint32_t* ids;                   // deferred shading: record index per pixel, or kNoRecord
   int32_t x0, y0, width, height, stride;
   uint32_t* coverage_count;        // optional, frame-sized (frame_width per row)
   int32_t frame_width;
