@@ -72,11 +72,11 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
     outside_all &= mask;
   }
   if (outside_all) return 0;  // entirely outside one plane
+  if (!outside_any) return 3;
+  *clipped = true;
   out[0] = a;
   out[1] = b;
   out[2] = c;
-  if (!outside_any) return 3;
-  *clipped = true;
   ClipVertex buf[kMaxClipVertices];
   ClipVertex* src = out;
   ClipVertex* dst = buf;
@@ -101,6 +101,7 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
   }
   if (src != out)
     for (int i = 0; i < n; ++i) out[i] = src[i];
+  for (int i = 0; i < n; ++i) projectVertex(frame, &out[i]);
   return n;
 }
 

@@ -32,7 +32,13 @@ using simd::TriangleSetup;
 struct ClipVertex {
   float pos[4];  // clip space x, y, z, w
   float v[kVaryingCount];
+  // The window position, set by projectVertex() (valid once the vertex is inside the clip
+  // volume): 16.8 fixed-point x and y, window depth, 1/w.
+  int32_t sx, sy;
+  float z, q;
+  ClipVertex() {}  // left uninitialised: vertex arrays are resized every draw
 };
+
 
 // One (instance, primitive) draw with everything derived from the scene and the options.
 struct Draw {
@@ -76,6 +82,9 @@ simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw
 // untextured) must outlive them.
 simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture);
 
+// Perspective divide, viewport and 16.8 snap of v (fills sx, sy, z, q).
+void projectVertex(const Frame& frame, ClipVertex* v);
+
 // Vertex stage for one draw: clip position and varyings of every vertex.
 void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out);
 
@@ -87,8 +96,9 @@ void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const 
 inline constexpr int kMaxClipVertices = 3 + 7;  // a triangle against 7 planes
 
 // Clips triangle (a, b, c) against the near and far planes, the guard band and w > 0.
-// Returns the polygon's vertex count (0 = nothing left, 3 = unchanged), vertices in out[].
-// Sets *clipped when any plane cut it.
+// Returns the polygon's vertex count (0 = nothing left), vertices in out[] (projected) —
+// except when no plane cuts it: then *clipped is false, it returns 3 and out[] is not
+// written (use a, b, c).
 int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
                  const ClipVertex& c, ClipVertex out[kMaxClipVertices], bool* clipped);
 
@@ -128,8 +138,10 @@ void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<Clip
     bool drew = false;
     for (int k = 1; k + 1 < n; ++k) {  // the clipped polygon as a fan
       bool culled = false;
-      if (!setupTriangle(frame, draw, poly[0], poly[k], poly[k + 1], mask, &setup, &culled))
-        continue;
+      const ClipVertex& a = clipped ? poly[0] : *tri[0];
+      const ClipVertex& b = clipped ? poly[k] : *tri[1];
+      const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
+      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, &culled)) continue;
       if (frame.shading == Shading::kFlat)  // once per face, from the unclipped triangle
         faceLighting(frame, draw, tri, setup.back_facing, setup.flat_d, setup.flat_s);
       ++stats->triangles_drawn;

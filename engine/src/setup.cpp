@@ -16,20 +16,6 @@ int32_t snap(float v) {
   return int32_t((d + 6755399441055744.0) - 6755399441055744.0);  // 1.5 * 2^52
 }
 
-struct Projected {
-  int32_t x, y;  // 16.8
-  float z;       // window depth
-  float q;       // 1/w
-};
-
-Projected project(const Frame& f, const ClipVertex& v) {
-  const float q = 1.0f / v.pos[3];
-  const float half_w = float(f.width) * 0.5f, half_h = float(f.height) * 0.5f;
-  const float sx = (v.pos[0] * q) * half_w + half_w;
-  const float sy = half_h - (v.pos[1] * q) * half_h;  // row 0 at the top
-  return {snap(sx), snap(sy), (v.pos[2] * q) * 0.5f + 0.5f, q};
-}
-
 // Plane through (0,0,a0), (dx1,dy1,a0+da1), (dx2,dy2,a0+da2) in pixels relative to vertex 0.
 Plane makePlane(float a0, float da1, float da2, float dx1, float dy1, float dx2, float dy2,
                 float inv_area) {
@@ -37,6 +23,17 @@ Plane makePlane(float a0, float da1, float da2, float dx1, float dy1, float dx2,
 }
 
 }  // namespace
+
+void projectVertex(const Frame& f, ClipVertex* v) {
+  const float q = 1.0f / v->pos[3];
+  const float half_w = float(f.width) * 0.5f, half_h = float(f.height) * 0.5f;
+  const float sx = (v->pos[0] * q) * half_w + half_w;
+  const float sy = half_h - (v->pos[1] * q) * half_h;  // row 0 at the top
+  v->sx = snap(sx);
+  v->sy = snap(sy);
+  v->z = (v->pos[2] * q) * 0.5f + 0.5f;
+  v->q = q;
+}
 
 uint32_t varyingMask(const Frame& frame, const Draw& draw) {
   auto bits = [](int first, int count) { return ((1u << count) - 1u) << first; };
@@ -54,7 +51,11 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    TriangleSetup* out, bool* culled) {
   *culled = false;
   const ClipVertex* v[3] = {&a, &b, &c};
-  Projected p[3] = {project(frame, a), project(frame, b), project(frame, c)};
+  struct Projected {
+    int32_t x, y;
+    float z, q;
+  };
+  Projected p[3] = {{a.sx, a.sy, a.z, a.q}, {b.sx, b.sy, b.z, b.q}, {c.sx, c.sy, c.z, c.q}};
   int64_t area2 = (int64_t(p[1].x) - p[0].x) * (int64_t(p[2].y) - p[0].y) -
                   (int64_t(p[2].x) - p[0].x) * (int64_t(p[1].y) - p[0].y);
   if (area2 == 0) return false;
