@@ -31,9 +31,10 @@ printf 'not a gltf' > "$tmp/bad.gltf"
 expect 1 "bad.gltf" -- "$tmp/bad.gltf" -o "$tmp/x.png"
 expect 2 "expected best|avx3_dl" -- --isa mmx -o "$tmp/x.png"
 expect 2 "power of two" -- --tile 48 -o "$tmp/x.png"
-expect 0 "" -- --sphere 8 --width 32 --height 32 --isa scalar --tile 8 -o "$tmp/s.png"
+lowest=$("$bin" --help | sed -n 's/.*available here: //p' | tr ',' '\n' | tail -n 1)  # scalar or emu128
+expect 0 "" -- --sphere 8 --width 32 --height 32 --isa "$lowest" --tile 8 -o "$tmp/s.png"
 expect 0 "" -- --sphere 8 --width 32 --height 32 --path reference -o "$tmp/r.png"
-cmp -s "$tmp/s.png" "$tmp/r.png" || { echo "FAIL: fast (scalar isa) and reference PNGs differ"; fail=1; }
+cmp -s "$tmp/s.png" "$tmp/r.png" || { echo "FAIL: fast ($lowest) and reference PNGs differ"; fail=1; }
 expect 1 "cannot write PNG" -- --sphere 8 --width 8 --height 8 -o "$tmp/no/such/dir/x.png"
 out=$("$bin" --sphere 8 --width 32 --height 32 --frames 2)
 grep -q '"ms_per_frame_median"' <<<"$out" && grep -q '"triangles":112' <<<"$out" \

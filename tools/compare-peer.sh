@@ -4,7 +4,7 @@
 # and prints the PSNR between the two images per scene.
 #
 #   tools/compare-peer.sh [build-dir] [out-dir] [extra tessera-render flags...]
-# Needs the peer's packages (tools/install-deps.sh --all). Skips with a message without it.
+# Needs the peer's packages (tools/install-deps.sh peer). Skips with a message without it.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}

@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages tessera needs to build, test and benchmark. Idempotent:
+# Installs the Debian 12 packages tessera needs to build, test and benchmark. Usage:
+#   tools/install-deps.sh [clang] [peer]
+# Idempotent:
 # when everything is present it only checks (no apt-get update). Run as root (or with sudo).
 set -euo pipefail
 packages=(g++ cmake make pkg-config
           libhwy-dev libglm-dev libtbb-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
           libbenchmark-dev libgtest-dev)
-# Extras for CI's second compiler and the llvmpipe peer comparisons.
-if [ "${1:-}" = "--all" ]; then
-  packages+=(clang python3 libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri)
-fi
+# Extras: `clang` for CI's second compiler, `peer` for the llvmpipe comparisons.
+for extra in "$@"; do
+  case "$extra" in
+    clang) packages+=(clang) ;;
+    peer) packages+=(python3 libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri) ;;
+    *) echo "install-deps: unknown extra '$extra' (clang, peer)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
