@@ -253,19 +253,22 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   return keep;
 }
 
-template <class D>
-HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+// Walks the pixels of triangle t inside the tile in spans of Lanes(d): coverage (counted
+// when asked), depth at the pixel centres, LESS against the tile. For each span with a lane
+// that passes, calls
+//   on_span(px, py, pass, z, old_z, depth, index)   (index: the span's first tile element)
+// and adds what it returns (fragments kept) to the tile's shaded count.
+template <class D, class OnSpan>
+HWY_INLINE void ForEachPassingSpan(D d, const TriangleSetup& t, const TileTarget& tile,
+                                   OnSpan&& on_span) {
   TESSERA_TAGS(D);
   using VF = hn::Vec<D>;
-  using VI = hn::Vec<hn::RebindToSigned<D>>;
-  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
   using MF = hn::Mask<D>;
   const int32_t n = int32_t(hn::Lanes(d));
   const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
   const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
   const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
   const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
-  const bool blend = p.alpha_mode == AlphaMode::kBlend;
   const UniformTri<D> tri(t);
   uint64_t shaded = 0;
   for (int32_t py = y_lo; py <= y_hi; ++py) {
@@ -282,93 +285,67 @@ HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawPara
         uint32_t* counts = tile.coverage_count + size_t(py) * size_t(tile.frame_width) + size_t(gx);
         for (int32_t i = 0; i < count; ++i) counts[i] += lanes[i] ? 1u : 0u;
       }
-      const VI px = hn::Iota(di, gx);
-      float* depth = tile.depth + row + size_t(gx - tile.x0);
-      uint32_t* color = tile.color + row + size_t(gx - tile.x0);
-      VF z = EvalPlane(d, tri, kOffZ, LaneDx(d, tri, px), dy);
-      z = Clamp01(d, z);
-      const VF old_z = hn::LoadU(d, depth);
-      const MF pass = hn::And(covered, hn::Lt(z, old_z));
-      if (hn::AllFalse(d, pass)) continue;
-      const VU dst = hn::LoadU(du, color);
-      VU rgba;
-      const MF keep = ShadeSpan(d, tri, p, px, py, pass, dst, &rgba);
-      if (hn::AllFalse(d, keep)) continue;
-      hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
-      if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
-      shaded += hn::CountTrue(d, keep);
-    }
-  }
-  if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
-}
-
-// Triangles at most 4 pixels wide in the tile use 4-lane vectors: most lanes of a full
-// AVX-512 vector would be masked off.
-HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
-  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
-  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
-  if (x_hi - x_lo < 4) {
-    RasterTriangleWith(hn::CappedTag<float, 4>(), t, p, tile);
-  } else {
-    RasterTriangleWith(hn::ScalableTag<float>(), t, p, tile);
-  }
-}
-
-// ---- deferred shading of opaque triangles
-
-template <class D>
-HWY_NOINLINE void VisibilityTriangleWith(D d, const TriangleSetup& t, uint32_t record,
-                                         const TileTarget& tile) {
-  TESSERA_TAGS(D);
-  using VF = hn::Vec<D>;
-  using VI = hn::Vec<hn::RebindToSigned<D>>;
-  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
-  using MF = hn::Mask<D>;
-  const int32_t n = int32_t(hn::Lanes(d));
-  const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
-  const int32_t y_lo = t.min_y > tile.y0 ? t.min_y : tile.y0;
-  const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
-  const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
-  const UniformTri<D> tri(t);
-  const VU id = hn::Set(du, record);
-  uint64_t shaded = 0;
-  for (int32_t py = y_lo; py <= y_hi; ++py) {
-    const int64_t cy = int64_t(py) * 256 + 128;
-    const VF dy = LaneDy(d, tri, py);
-    const size_t row = size_t(py - tile.y0) * size_t(tile.stride);
-    for (int32_t gx = x_lo; gx <= x_hi; gx += n) {
-      const int32_t count = x_hi - gx + 1 < n ? x_hi - gx + 1 : n;
-      const MF covered = SpanCoverage(d, t, gx, count, cy);
-      if (hn::AllFalse(d, covered)) continue;
-      if (tile.coverage_count) {
-        HWY_ALIGN int32_t lanes[kMaxLanes];
-        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, covered)), di, lanes);
-        uint32_t* counts = tile.coverage_count + size_t(py) * size_t(tile.frame_width) + size_t(gx);
-        for (int32_t i = 0; i < count; ++i) counts[i] += lanes[i] ? 1u : 0u;
-      }
-      const VI px = hn::Iota(di, gx);
-      float* depth = tile.depth + row + size_t(gx - tile.x0);
-      uint32_t* ids = tile.ids + row + size_t(gx - tile.x0);
+      const auto px = hn::Iota(di, gx);
+      const size_t index = row + size_t(gx - tile.x0);
+      float* depth = tile.depth + index;
       const VF z = Clamp01(d, EvalPlane(d, tri, kOffZ, LaneDx(d, tri, px), dy));
       const VF old_z = hn::LoadU(d, depth);
       const MF pass = hn::And(covered, hn::Lt(z, old_z));
       if (hn::AllFalse(d, pass)) continue;
-      hn::StoreU(hn::IfThenElse(pass, z, old_z), d, depth);
-      hn::StoreU(hn::IfThenElse(hn::RebindMask(du, pass), id, hn::LoadU(du, ids)), du, ids);
-      shaded += hn::CountTrue(d, pass);
+      shaded += on_span(px, py, pass, z, old_z, depth, index);
     }
   }
   if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
 }
 
-HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, const TileTarget& tile) {
+// Forward shading: colour written per fragment, in order (masked and blended draws).
+template <class D>
+HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+  const hn::RebindToUnsigned<D> du;
+  const bool blend = p.alpha_mode == AlphaMode::kBlend;
+  const UniformTri<D> tri(t);
+  ForEachPassingSpan(d, t, tile, [&](auto px, int32_t py, auto pass, auto z, auto old_z, float* depth, size_t index) -> size_t {
+    uint32_t* color = tile.color + index;
+    const auto dst = hn::LoadU(du, color);
+    hn::Vec<decltype(du)> rgba;
+    const auto keep = ShadeSpan(d, tri, p, px, py, pass, dst, &rgba);
+    if (hn::AllFalse(d, keep)) return 0;
+    hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
+    if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
+    return hn::CountTrue(d, keep);
+  });
+}
+
+// Deferred shading, first half: depth, and the visible triangle's record index per pixel.
+template <class D>
+HWY_NOINLINE void VisibilityTriangleWith(D d, const TriangleSetup& t, uint32_t record,
+                                         const TileTarget& tile) {
+  const hn::RebindToUnsigned<D> du;
+  const auto id = hn::Set(du, record);
+  ForEachPassingSpan(d, t, tile, [&](auto, int32_t, auto pass, auto z, auto old_z, float* depth, size_t index) -> size_t {
+    uint32_t* ids = tile.ids + index;
+    hn::StoreU(hn::IfThenElse(pass, z, old_z), d, depth);
+    hn::StoreU(hn::IfThenElse(hn::RebindMask(du, pass), id, hn::LoadU(du, ids)), du, ids);
+    return hn::CountTrue(d, pass);
+  });
+}
+
+// Triangles at most 4 pixels wide in the tile use 4-lane vectors: most lanes of a full
+// AVX-512 vector would be masked off.
+HWY_INLINE bool Narrow(const TriangleSetup& t, const TileTarget& tile) {
   const int32_t x_lo = t.min_x > tile.x0 ? t.min_x : tile.x0;
   const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
-  if (x_hi - x_lo < 4) {
-    VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
-  } else {
-    VisibilityTriangleWith(hn::ScalableTag<float>(), t, record, tile);
-  }
+  return x_hi - x_lo < 4;
+}
+
+HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
+  if (Narrow(t, tile)) RasterTriangleWith(hn::CappedTag<float, 4>(), t, p, tile);
+  else RasterTriangleWith(hn::ScalableTag<float>(), t, p, tile);
+}
+
+HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, const TileTarget& tile) {
+  if (Narrow(t, tile)) VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
+  else VisibilityTriangleWith(hn::ScalableTag<float>(), t, record, tile);
 }
 
 // Shades every pixel with a recorded triangle, full vectors across triangle boundaries:
