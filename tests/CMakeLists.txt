@@ -20,3 +20,18 @@ tessera_add_test(golden_test golden_test.cpp)
 if(TARGET tessera-render)
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera-render>)
 endif()
+
+# Kernels vs scalar twins on every target; fast path vs reference, frame by frame. The long
+# variant of the frame tests (the full cross products, more random seeds) carries label "long".
+function(tessera_add_long_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tessera::engine GTest::gtest_main TinyGLTF::TinyGLTF)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE TESSERA_SHARED_DIR="${TESSERA_SHARED_DIR}")
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+endfunction()
+
+tessera_add_test(simd_kernel_test simd_kernel_test.cpp)
+tessera_add_test(fast_path_test fast_path_test.cpp)
+tessera_add_long_test(fast_path_long_test fast_path_test.cpp)
+target_compile_definitions(fast_path_long_test PRIVATE TESSERA_FAST_PATH_LONG=1)
