@@ -43,7 +43,7 @@ void renderReference(const Scene& scene, const Frame& frame, const std::vector<D
   for (int y = 0; y < fb.height; ++y)
     for (int x = 0; x < fb.width; ++x) storePixel(fb, x, y, 0xFF000000u);
 
-  std::vector<ClipVertex> verts;
+  static thread_local std::vector<ClipVertex> verts;  // reused: allocation is not the algorithm
   for (const Draw& draw : draws) {
     simd::TextureView view{};
     if (draw.texture >= 0) view = textureView(frame, scene, draw);
