@@ -58,19 +58,20 @@ bool finite(const ClipVertex& v) {
 
 }  // namespace
 
+uint32_t clipOutcode(const Frame& frame, const ClipVertex& v) {
+  if (!finite(v)) return kNonFinite;
+  uint32_t mask = 0;
+  for (int k = 0; k < kPlaneCount; ++k)
+    if (planeDistance(frame, v, k) < 0.0f) mask |= 1u << k;
+  return mask;
+}
+
 int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
                  const ClipVertex& c, ClipVertex out[kMaxClipVertices], bool* clipped) {
   *clipped = false;
-  if (!finite(a) || !finite(b) || !finite(c)) return 0;
-  const ClipVertex* tri[3] = {&a, &b, &c};
-  unsigned outside_any = 0, outside_all = (1u << kPlaneCount) - 1;
-  for (const ClipVertex* v : tri) {
-    unsigned mask = 0;
-    for (int k = 0; k < kPlaneCount; ++k)
-      if (planeDistance(frame, *v, k) < 0.0f) mask |= 1u << k;
-    outside_any |= mask;
-    outside_all &= mask;
-  }
+  if ((a.outcode | b.outcode | c.outcode) & kNonFinite) return 0;
+  const unsigned outside_any = a.outcode | b.outcode | c.outcode;
+  const unsigned outside_all = a.outcode & b.outcode & c.outcode;
   if (outside_all) return 0;  // entirely outside one plane
   if (!outside_any) return 3;
   *clipped = true;
@@ -86,7 +87,7 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
     int m = 0;
     for (int i = 0; i < n; ++i) {
       const ClipVertex& p = src[i];
-      const ClipVertex& q = src[(i + 1) % n];
+      const ClipVertex& q = src[(i + 1) % n];  // (outcodes of new vertices are not needed)
       const float dp = planeDistance(frame, p, k), dq = planeDistance(frame, q, k);
       if (dp >= 0.0f) dst[m++] = p;
       if ((dp >= 0.0f) != (dq >= 0.0f)) {

@@ -88,11 +88,12 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
     params[i] = drawParams(frame, draws[i], draws[i].texture >= 0 ? &views[i] : nullptr);
   }
 
-  std::vector<simd::TriangleSetup>& records = arena.records;
+  std::vector<simd::TriangleSetup>& records = arena.records;  // kBatch slots, `count` used
   std::vector<uint32_t>& record_draw = arena.record_draw;
   std::vector<std::vector<uint32_t>>& bins = arena.bins;
-  records.reserve(kBatch);
-  record_draw.reserve(kBatch);
+  records.resize(kBatch);
+  record_draw.resize(kBatch);
+  size_t count = 0;
   if (bins.size() < tile_count) bins.resize(tile_count);
   for (auto& bin : bins) bin.clear();
   auto flush = [&]() {
@@ -120,22 +121,22 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
       if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
       bins[tile].clear();
     }
-    records.clear();
-    record_draw.clear();
+    count = 0;
   };
 
   std::vector<ClipVertex>& verts = arena.verts;
   const int shift = __builtin_ctz(unsigned(tiles.size));
   for (size_t d = 0; d < draws.size(); ++d) {
-    forEachSetupTriangle(frame, draws[d], &verts, stats, [&](const simd::TriangleSetup& setup) {
-      const uint32_t r = uint32_t(records.size());
-      records.push_back(setup);
-      record_draw.push_back(uint32_t(d));
-      for (int ty = setup.min_y >> shift; ty <= setup.max_y >> shift; ++ty)
-        for (int tx = setup.min_x >> shift; tx <= setup.max_x >> shift; ++tx)
-          bins[size_t(ty) * tiles.columns + tx].push_back(r);
-      if (records.size() == kBatch) flush();
-    });
+    forEachSetupTriangle(
+        frame, draws[d], &verts, stats, [&]() -> simd::TriangleSetup& { return records[count]; },
+        [&](const simd::TriangleSetup& setup) {
+          const uint32_t r = uint32_t(count++);
+          record_draw[r] = uint32_t(d);
+          for (int ty = setup.min_y >> shift; ty <= setup.max_y >> shift; ++ty)
+            for (int tx = setup.min_x >> shift; tx <= setup.max_x >> shift; ++tx)
+              bins[size_t(ty) * tiles.columns + tx].push_back(r);
+          if (count == kBatch) flush();
+        });
   }
   flush();
 

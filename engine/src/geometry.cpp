@@ -233,6 +233,7 @@ void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVer
     const glm::vec4 world = draw.world * glm::vec4(p.positions[i], 1.0f);
     const glm::vec4 clip = frame.view_proj * world;
     for (int k = 0; k < 4; ++k) cv.pos[k] = clip[k];
+    cv.outcode = clipOutcode(frame, cv);
     projectVertex(frame, &cv);  // meaningless outside the clip volume, where clipping redoes it
     for (int k = 0; k < kVaryingCount; ++k) cv.v[k] = 0.0f;
     toArray(glm::vec3(world), &cv.v[kWorldPos]);

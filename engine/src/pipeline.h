@@ -36,6 +36,7 @@ struct ClipVertex {
   // volume): 16.8 fixed-point x and y, window depth, 1/w.
   int32_t sx, sy;
   float z, q;
+  uint32_t outcode;  // clip planes the vertex is outside of (clipOutcode)
   ClipVertex() {}  // left uninitialised: vertex arrays are resized every draw
 };
 
@@ -94,8 +95,14 @@ void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const 
 
 // ---- clipping
 inline constexpr int kMaxClipVertices = 3 + 7;  // a triangle against 7 planes
+inline constexpr uint32_t kNonFinite = 1u << 31;  // outcode bit: a NaN or Inf coordinate
 
-// Clips triangle (a, b, c) against the near and far planes, the guard band and w > 0.
+// Bit k set: v is outside clip plane k (near, far, the guard band, w > 0); kNonFinite for
+// NaN/Inf positions. Computed once per vertex by transformVertices.
+uint32_t clipOutcode(const Frame& frame, const ClipVertex& v);
+
+// Clips triangle (a, b, c) (outcodes set) against the near and far planes, the guard band
+// and w > 0.
 // Returns the polygon's vertex count (0 = nothing left), vertices in out[] (projected) —
 // except when no plane cuts it: then *clipped is false, it returns 3 and out[] is not
 // written (use a, b, c).
@@ -120,14 +127,15 @@ namespace tessera::pipeline {
 // ---- the geometry front end shared by every path
 // Transforms a draw's vertices (into *verts), clips, sets up and culls each triangle in
 // index order, fills flat lighting, counts stats, and calls emit(setup) for each triangle
-// that reaches the rasterizer (a clipped triangle may give several).
-template <class Emit>
+// that reaches the rasterizer (a clipped triangle may give several). Each setup is written
+// into slot() — the caller's storage — which is asked again after every emit.
+template <class Slot, class Emit>
 void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* verts,
-                          RenderStats* stats, Emit&& emit) {
+                          RenderStats* stats, Slot&& slot, Emit&& emit) {
   transformVertices(frame, draw, verts);
   const uint32_t mask = varyingMask(frame, draw);
   const std::vector<uint32_t>& idx = draw.prim->indices;
-  TriangleSetup setup;
+  TriangleSetup* setup = &slot();
   for (size_t i = 0; i + 2 < idx.size(); i += 3) {
     ++stats->triangles_in;
     const ClipVertex* tri[3] = {&(*verts)[idx[i]], &(*verts)[idx[i + 1]], &(*verts)[idx[i + 2]]};
@@ -141,12 +149,13 @@ void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<Clip
       const ClipVertex& a = clipped ? poly[0] : *tri[0];
       const ClipVertex& b = clipped ? poly[k] : *tri[1];
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
-      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, &culled)) continue;
+      if (!setupTriangle(frame, draw, a, b, c, mask, setup, &culled)) continue;
       if (frame.shading == Shading::kFlat)  // once per face, from the unclipped triangle
-        faceLighting(frame, draw, tri, setup.back_facing, setup.flat_d, setup.flat_s);
+        faceLighting(frame, draw, tri, setup->back_facing, setup->flat_d, setup->flat_s);
       ++stats->triangles_drawn;
       drew = true;
-      emit(setup);
+      emit(*setup);
+      setup = &slot();
     }
     if (!drew) ++stats->triangles_culled;
   }

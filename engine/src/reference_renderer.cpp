@@ -48,7 +48,9 @@ void renderReference(const Scene& scene, const Frame& frame, const std::vector<D
     simd::TextureView view{};
     if (draw.texture >= 0) view = textureView(frame, scene, draw);
     const simd::DrawParams params = drawParams(frame, draw, draw.texture >= 0 ? &view : nullptr);
-    forEachSetupTriangle(frame, draw, &verts, stats, [&](const TriangleSetup& setup) {
+    TriangleSetup setup;
+    forEachSetupTriangle(frame, draw, &verts, stats, [&]() -> TriangleSetup& { return setup; },
+                         [&](const TriangleSetup& setup) {
       rasterize(setup, params, fb, depth, options.coverage_count, stats);
     });
   }
