@@ -17,7 +17,13 @@
 // triangle touches are resolved straight from the clear values.
 #include <algorithm>
 #include <cstring>
+#include <memory>
+#include <thread>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "pipeline.h"
 
@@ -40,6 +46,10 @@ struct Tiles {
 
 struct Arena {
   Tiles tiles;
+  std::vector<uint32_t> busy;         // the tiles with work in the current batch
+  std::vector<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after a batch)
+  std::unique_ptr<tbb::task_arena> workers;
+  int worker_count = 0;
   std::vector<simd::TriangleSetup> records;
   std::vector<uint32_t> record_draw;
   std::vector<std::vector<uint32_t>> bins;
@@ -69,7 +79,10 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
                 const RenderOptions& options, const FramebufferView& fb,
                 const simd::Kernels& kernels, RenderStats* stats) {
-  static thread_local Arena arena;
+  // The calling thread's arena. Workers must use this reference: naming the thread_local
+  // inside a lambda that runs on a worker would reach the worker's own, empty arena.
+  static thread_local Arena thread_arena;
+  Arena& arena = thread_arena;
   Tiles& tiles = arena.tiles;
   tiles.size = options.tile_size;
   tiles.columns = (fb.width + tiles.size - 1) / tiles.size;
@@ -96,31 +109,56 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   size_t count = 0;
   if (bins.size() < tile_count) bins.resize(tile_count);
   for (auto& bin : bins) bin.clear();
-  auto flush = [&]() {
-    for (size_t tile = 0; tile < tile_count; ++tile) {
-      if (bins[tile].empty()) continue;
-      const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &stats->pixels_shaded);
-      if (!tiles.touched[tile]) {
-        std::fill_n(target.color, tiles.tileElements(), kClearColor);
-        std::fill_n(target.depth, tiles.tileElements(), 1.0f);
-        std::fill_n(target.ids, tiles.tileElements(), simd::kNoRecord);
-        tiles.touched[tile] = 1;
-      }
-      bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
-      for (uint32_t r : bins[tile]) {
-        const simd::DrawParams& p = params[record_draw[r]];
-        if (p.alpha_mode == simd::AlphaMode::kOpaque) {
-          kernels.visibility_triangle(records[r], r, target);
-          pending = true;
-          continue;
-        }
-        if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
-        pending = false;
-        kernels.raster_triangle(records[r], p, target);
+  // Threads: tiles are independent, each owned by one worker while its bin runs, so no
+  // lock touches pixel memory and the order inside each bin is the submission order.
+  const int threads = options.threads > 0 ? options.threads
+                                          : int(std::max(1u, std::thread::hardware_concurrency()));
+  stats->threads = threads;
+  if (threads > 1 && arena.worker_count != threads) {
+    arena.workers = std::make_unique<tbb::task_arena>(threads);
+    arena.worker_count = threads;
+  }
+  auto forEachTile = [&](size_t n, auto&& body) {
+    if (threads == 1 || n < 2) {
+      for (size_t i = 0; i < n; ++i) body(i);
+      return;
+    }
+    arena.workers->execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+      });
+    });
+  };
+  arena.tile_shaded.assign(tile_count, 0);
+
+  auto drawTile = [&](size_t tile) {
+    const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
+    if (!tiles.touched[tile]) {
+      std::fill_n(target.color, tiles.tileElements(), kClearColor);
+      std::fill_n(target.depth, tiles.tileElements(), 1.0f);
+      std::fill_n(target.ids, tiles.tileElements(), simd::kNoRecord);
+      tiles.touched[tile] = 1;
+    }
+    bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
+    for (uint32_t r : bins[tile]) {
+      const simd::DrawParams& p = params[record_draw[r]];
+      if (p.alpha_mode == simd::AlphaMode::kOpaque) {
+        kernels.visibility_triangle(records[r], r, target);
+        pending = true;
+        continue;
       }
       if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
-      bins[tile].clear();
+      pending = false;
+      kernels.raster_triangle(records[r], p, target);
     }
+    if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
+    bins[tile].clear();
+  };
+  auto flush = [&]() {
+    arena.busy.clear();
+    for (size_t tile = 0; tile < tile_count; ++tile)
+      if (!bins[tile].empty()) arena.busy.push_back(uint32_t(tile));
+    forEachTile(arena.busy.size(), [&](size_t i) { drawTile(arena.busy[i]); });
     count = 0;
   };
 
@@ -140,27 +178,29 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   }
   flush();
 
+  for (uint64_t n : arena.tile_shaded) stats->pixels_shaded += n;
+
   // Resolve: tile memory -> the caller's framebuffer (any alignment: rows are memcpy'd).
   const bool bgra = fb.format == PixelFormat::kBGRA8;
-  std::vector<uint32_t> row(size_t(tiles.size), kClearColor);
-  for (size_t tile = 0; tile < tile_count; ++tile) {
+  forEachTile(tile_count, [&](size_t tile) {
     const simd::TileTarget t = tileTarget(tiles, int(tile), fb, options, nullptr);
     const bool touched = tiles.touched[tile];
-    if (!touched) std::fill(row.begin(), row.end(), kClearColor);
+    uint32_t row[256 + kRowPadding];
+    if (!touched) std::fill_n(row, t.width, kClearColor);
     for (int y = 0; y < t.height; ++y) {
       float* depth = fb.depth ? depthRow(fb, t.y0 + y) + t.x0 : nullptr;
-      const uint32_t* src = touched ? t.color + size_t(y) * t.stride : row.data();
+      const uint32_t* src = touched ? t.color + size_t(y) * t.stride : row;
       if (touched && bgra) {
         for (int x = 0; x < t.width; ++x)
           row[x] = (src[x] & 0xFF00FF00u) | ((src[x] >> 16) & 0xFFu) | ((src[x] & 0xFFu) << 16);
-        src = row.data();
+        src = row;
       }
       std::memcpy(pixelAddress(fb, t.x0, t.y0 + y), src, size_t(t.width) * 4);
       if (!depth) continue;
       if (touched) std::copy(t.depth + size_t(y) * t.stride, t.depth + size_t(y) * t.stride + t.width, depth);
       else std::fill_n(depth, t.width, 1.0f);
     }
-  }
+  });
 }
 
 }  // namespace tessera::pipeline

@@ -85,6 +85,8 @@ Status render(const Scene& scene, const Camera& camera, const RenderOptions& opt
     const int ts = options.tile_size;
     if (ts < 8 || ts > 256 || (ts & (ts - 1)))
       return Status::failure("tile size " + std::to_string(ts) + " is not a power of two in 8..256");
+    if (options.threads < 0 || options.threads > 1024)
+      return Status::failure("threads " + std::to_string(options.threads) + " is outside 0..1024");
     const simd::Kernels* kernels = nullptr;
     if (options.path == RenderPath::kFast) {
       Status s = chooseKernels(options.isa, &kernels);

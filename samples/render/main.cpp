@@ -41,6 +41,8 @@ With no scene, renders the built-in demo scene.
   --isa NAME               fast path instruction set: best|avx3_dl|avx3|avx2|sse4|ssse3|
                            scalar|emu128 (best); one this CPU or build lacks is an error
   --tile N                 fast path tile size, a power of two in 8..256 (64)
+  --threads N              fast path rasterizer threads, 0 = all hardware threads (0);
+                           every count gives the same bytes
   --sphere N | --grid N    the llvmpipe peer's procedural scenes
   --depth-out FILE         raw little-endian float32 depth, row-major, top row first
   --frames K               time K frames after 2 warm-up frames, print one JSON line
@@ -193,6 +195,8 @@ Options parseArgs(int argc, char** argv) {
     } else if (!std::strcmp(a, "--tile")) {
       o.render.tile_size = parseInt(value(), a, 8, 256);
       if (o.render.tile_size & (o.render.tile_size - 1)) throw UsageError{"--tile: expected a power of two in 8..256"};
+    } else if (!std::strcmp(a, "--threads")) {
+      o.render.threads = parseInt(value(), a, 0, 1024);
     } else if (!std::strcmp(a, "--sphere")) o.sphere = parseInt(value(), a, 3, 8192);
     else if (!std::strcmp(a, "--grid")) o.grid = parseInt(value(), a, 1, 8192);
     else if (!std::strcmp(a, "--depth-out")) o.depth_out = value();
@@ -327,12 +331,12 @@ int run(const Options& o) {
     const char* shading[] = {"flat", "gouraud", "phong"};
     const bool fast = stats.path == RenderPath::kFast;
     std::printf("{\"renderer\":\"tessera\",\"path\":\"%s\",\"isa\":\"%s\",\"isa_available\":\"%s\","
-                "\"tile\":%d,\"threads\":1,\"width\":%d,\"height\":%d,"
+                "\"tile\":%d,\"threads\":%d,\"width\":%d,\"height\":%d,"
                 "\"triangles\":%llu,\"frames\":%d,\"ms_per_frame_median\":%.3f,\"ms_per_frame_min\":%.3f,"
                 "\"scene\":%s,\"shading\":\"%s\",\"srgb\":%s,\"pixels_shaded\":%llu,"
                 "\"camera\":{\"eye\":%s,\"target\":%s,\"up\":%s,\"fovy\":%g,\"near\":%.7g,\"far\":%.7g}}\n",
                 fast ? "fast" : "reference", fast ? isaName(stats.isa) : "none", availableIsaList().c_str(),
-                o.render.tile_size, o.width, o.height, (unsigned long long)stats.triangles_in, o.frames, median,
+                o.render.tile_size, stats.threads, o.width, o.height, (unsigned long long)stats.triangles_in, o.frames, median,
                 sorted[0], jsonString(scene_name).c_str(), shading[int(o.render.shading)],
                 o.render.srgb ? "true" : "false", (unsigned long long)stats.pixels_shaded,
                 jsonVec(camera.eye).c_str(), jsonVec(camera.target).c_str(), jsonVec(camera.up).c_str(),

@@ -372,18 +372,27 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
       // Inactive lanes gather from the first active lane's record (any valid index will do).
       const uint32_t first = hn::ExtractLane(ids, size_t(hn::FindFirstTrue(d, todo)));
       const VI safe = hn::BitCast(di, hn::IfThenElse(hn::RebindMask(du, todo), ids, hn::Set(du, first)));
-      const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
-      const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
       const VI px = hn::Iota(di, tile.x0 + x);
       uint32_t* color_at = tile.color + row + size_t(x);
       VU color = hn::LoadU(du, color_at);
-      while (!hn::AllFalse(d, todo)) {
-        const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
-        const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
+      if (hn::AllTrue(d, hn::Or(hn::RebindMask(d, hn::Eq(ids, hn::Set(du, first))), hn::Not(todo)))) {
+        // One triangle for the whole span (the common case inside big triangles): broadcast
+        // its planes instead of gathering them — the same values, far fewer loads.
         VU rgba;
-        const MF keep = ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
+        const UniformTri<decltype(d)> tri(records[first]);
+        const MF keep = ShadeSpan(d, tri, params[record_draw[first]], px, py, todo, color, &rgba);
         color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
-        todo = hn::AndNot(here, todo);
+      } else {
+        const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
+        const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
+        while (!hn::AllFalse(d, todo)) {
+          const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
+          const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
+          VU rgba;
+          const MF keep = ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
+          color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
+          todo = hn::AndNot(here, todo);
+        }
       }
       hn::StoreU(color, du, color_at);
       hn::StoreU(none, du, ids_at);

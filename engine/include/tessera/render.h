@@ -74,6 +74,10 @@ struct RenderOptions {
   RenderPath path = RenderPath::kFast;
   Isa isa = Isa::kBest;
   int tile_size = 64;  // fast path: tile edge in pixels, a power of two from 8 to 256
+  // Fast path: threads that rasterize tiles (0 = all hardware threads, 1 = the calling
+  // thread only). They run in a oneTBB task_arena of tessera's own, so an application's
+  // own TBB work is not disturbed. Any count gives the same bytes.
+  int threads = 0;
   // Debugging and tests: when non-null, a width*height array (row-major, top row first)
   // incremented once for every pixel a triangle covers, before the depth test.
   uint32_t* coverage_count = nullptr;
@@ -101,6 +105,7 @@ struct RenderStats {
   double milliseconds = 0.0;
   RenderPath path = RenderPath::kReference;
   Isa isa = Isa::kBest;            // the instruction set that ran (fast path)
+  int threads = 1;                 // threads that rasterized
 };
 
 // Clears and draws the scene seen by `camera` into `fb`. Aspect ratio = width / height.
