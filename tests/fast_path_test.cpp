@@ -11,6 +11,7 @@
 //                       variants, glTF-Draco skipped) at 480x270, auto camera + light at the eye,
 //                       shading x file/forced samplers x cull auto/none (default: a covering
 //                       third of the combinations per isa; long: all), BGRA8 once, padding once.
+//   Threads/*           thread counts 1..16 against the reference
 //   RandomScenes/*      seeded random scenes: clipped, tiny, huge (+-1e7), overlapping and
 //                       degenerate triangles, random textures/samplers/alpha modes/cameras/lights.
 //                       TESSERA_RANDOM_SEED=<n> runs that one seed only.
@@ -862,6 +863,40 @@ TEST(Coverage, CountsMatchReference) {
     run(rc.scene, rc.camera, o, rc.target, "coverage, random seed " + std::to_string(seed));
   }
   EXPECT_GE(nonzero_frames, 6) << "the coverage scenes cover too little to be a test";
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Thread counts: tiles are rasterized in parallel; every count gives the reference's bytes.
+
+TEST(Threads, EveryCountEqualsReference) {
+  const std::vector<Isa> isas = availableIsas();
+  const int counts[] = {1, 2, 3, 4, 7, 16};
+  Checker checker;
+  for (const Procedural& p : {kProcedural[0], kProcedural[2], kProcedural[4]}) {
+    const SceneAndCamera s = makeProcedural(p, true);
+    RenderOptions o;
+    o.tile_size = 32;  // many tiles, so that every worker gets some
+    const Output ref = renderReference(s.scene, s.camera, o, Target{320, 180});
+    ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+    for (size_t i = 0; i < std::size(counts); ++i) {
+      o.threads = counts[i];
+      o.isa = isas[i % isas.size()];
+      checker.check(ref, s.scene, s.camera, o,
+                    std::string("scene ") + p.name + ", threads " + std::to_string(counts[i]));
+    }
+  }
+  const uint32_t seeds = kLong ? 600 : 60;
+  for (uint32_t seed = 1; seed <= seeds; ++seed) {
+    const RandomCase rc = makeRandomCase(seed);
+    const Output ref = renderReference(rc.scene, rc.camera, rc.options, rc.target);
+    ASSERT_TRUE(ref.status.ok()) << "seed " << seed << ": " << ref.status.error;
+    RenderOptions o = rc.options;
+    o.threads = counts[seed % std::size(counts)];
+    o.isa = isas[seed % isas.size()];
+    checker.check(ref, rc.scene, rc.camera, o,
+                  "random scene, seed " + std::to_string(seed) + ", threads " + std::to_string(o.threads));
+  }
 }
 
 }  // namespace
