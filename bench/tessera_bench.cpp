@@ -1,14 +1,15 @@
 // Kernel and whole-frame benchmarks, per instruction set, against the scalar twins and the
-// reference renderer. Every benchmark runs on one thread (oneTBB is capped at 1 for the whole
-// process) and its label names the path, the Highway target and the thread count; the
-// context lists the CPU model and the instruction sets this build and CPU have.
+// reference renderer. Frames run on one thread except Frame/<scene>/fast/best/threads:N (every
+// hardware thread); labels name the path, the Highway target and the thread count that ran;
+// the context lists the CPU model and the instruction sets this build and CPU have.
 //
 //   Kernel/<pow|log2|exp2>/<TARGET>   the array kernels of simd::Kernels, 4096 floats (L1)
 //   Kernel/<pow|log2|exp2>/twin       the scalar twins detPow / detLog2 / detExp2, same data
 //   Frame/<scene>/reference/scalar    the naive reference renderer, 1920x1080
-//   Frame/<scene>/fast/<isa>          the fast path forced to one instruction set
+//   Frame/<scene>/fast/<isa>          the fast path forced to one instruction set, 1 thread
+//   Frame/<scene>/fast/best/threads:N the fast path on all N hardware threads
 //
-// Times are CPU time of the calling thread, which with one TBB worker is all of the work.
+// Frame times are real (wall-clock) time per frame.
 // Frames use the llvmpipe peer's conventions: auto camera (frameScene), one white light at
 // the eye, phong, forced samplers (REPEAT + trilinear), no culling, linear colour. Scenes:
 // sphere64, sphere512, grid1000 (procedural) and the shared assets Duck, DamagedHelmet,
@@ -17,6 +18,7 @@
 //
 //   build/bench/tessera-bench --benchmark_min_time=1
 //   build/bench/tessera-bench --benchmark_filter='Frame/Duck/'
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
@@ -29,7 +31,6 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
-#include <tbb/global_control.h>
 
 #include "tessera/gltf.h"
 #include "tessera/render.h"
@@ -151,7 +152,8 @@ struct LazyScene {
   }
 };
 
-void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPath path, tessera::Isa isa) {
+void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPath path, tessera::Isa isa,
+                    int threads) {
   if (!lazy->get()) {
     state.SkipWithError(lazy->why.c_str());
     return;
@@ -164,6 +166,7 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
   o.srgb = false;
   o.path = path;
   o.isa = isa;
+  o.threads = threads;
   std::vector<uint8_t> color(size_t(kWidth) * kHeight * 4);
   tessera::FramebufferView fb;
   fb.color = color.data();
@@ -202,19 +205,16 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
       if (n == tessera::isaName(stats.isa)) target = tessera::simd::targetName(t);
     }
   }
-  state.SetLabel(std::string("path=") + (fast ? "fast" : "reference") + " target=" + target + " threads=1");
+  state.SetLabel(std::string("path=") + (fast ? "fast" : "reference") + " target=" + target +
+                 " threads=" + std::to_string(stats.threads));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // One worker for the whole process: the numbers are single-thread numbers whatever the
-  // engine parallelises internally.
-  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   benchmark::AddCustomContext("cpu", cpuName());
   benchmark::AddCustomContext("available_isas", availableIsaList());
   benchmark::AddCustomContext("hardware_threads", std::to_string(std::thread::hardware_concurrency()));
-  benchmark::AddCustomContext("threads", "1");
 
   using tessera::simd::Kernels;
   for (MathKernel k : {MathKernel::kPow, MathKernel::kLog2, MathKernel::kExp2}) {
@@ -249,12 +249,17 @@ int main(int argc, char** argv) {
     lazy->make = c.make;
     const std::string base = std::string("Frame/") + c.name + "/";
     benchmark::RegisterBenchmark((base + "reference/scalar").c_str(), [lazy](benchmark::State& s) {
-      frameBenchmark(s, lazy, tessera::RenderPath::kReference, tessera::Isa::kBest);
-    })->Unit(benchmark::kMillisecond);
+      frameBenchmark(s, lazy, tessera::RenderPath::kReference, tessera::Isa::kBest, 1);
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
     for (tessera::Isa isa : tessera::availableIsas())
       benchmark::RegisterBenchmark((base + "fast/" + tessera::isaName(isa)).c_str(), [lazy, isa](benchmark::State& s) {
-        frameBenchmark(s, lazy, tessera::RenderPath::kFast, isa);
-      })->Unit(benchmark::kMillisecond);
+        frameBenchmark(s, lazy, tessera::RenderPath::kFast, isa, 1);
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    // The best instruction set on every hardware thread (real time: the work is spread).
+    const int all = int(std::max(1u, std::thread::hardware_concurrency()));
+    benchmark::RegisterBenchmark((base + "fast/best/threads:" + std::to_string(all)).c_str(), [lazy, all](benchmark::State& s) {
+      frameBenchmark(s, lazy, tessera::RenderPath::kFast, tessera::Isa::kBest, all);
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
 
   benchmark::Initialize(&argc, argv);

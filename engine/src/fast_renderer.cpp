@@ -30,7 +30,11 @@
 namespace tessera::pipeline {
 namespace {
 
-constexpr size_t kBatch = 1 << 12;  // triangle records per batch (~2 MiB, mostly cache-resident)
+// Triangle records per batch: ~2 MiB, mostly cache-resident, on one thread; with workers,
+// larger batches mean fewer parallel phases (idle TBB workers spin, and on few cores steal
+// time from the serial front end between phases).
+constexpr size_t kBatch = 1 << 12;
+constexpr size_t kParallelBatch = 1 << 16;
 constexpr int kRowPadding = 16;     // lets kernels load/store whole vectors at row ends
 
 constexpr uint32_t kClearColor = 0xFF000000u;
@@ -104,8 +108,9 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   std::vector<simd::TriangleSetup>& records = arena.records;  // kBatch slots, `count` used
   std::vector<uint32_t>& record_draw = arena.record_draw;
   std::vector<std::vector<uint32_t>>& bins = arena.bins;
-  records.resize(kBatch);
-  record_draw.resize(kBatch);
+  const size_t batch = options.threads == 1 ? kBatch : kParallelBatch;
+  records.resize(batch);
+  record_draw.resize(batch);
   size_t count = 0;
   if (bins.size() < tile_count) bins.resize(tile_count);
   for (auto& bin : bins) bin.clear();
@@ -118,8 +123,9 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
     arena.workers = std::make_unique<tbb::task_arena>(threads);
     arena.worker_count = threads;
   }
+  // A batch that touches few tiles (small triangles, spatially coherent) is cheaper serial.
   auto forEachTile = [&](size_t n, auto&& body) {
-    if (threads == 1 || n < 2) {
+    if (threads == 1 || n < size_t(2 * threads)) {
       for (size_t i = 0; i < n; ++i) body(i);
       return;
     }
@@ -173,7 +179,7 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
           for (int ty = setup.min_y >> shift; ty <= setup.max_y >> shift; ++ty)
             for (int tx = setup.min_x >> shift; tx <= setup.max_x >> shift; ++tx)
               bins[size_t(ty) * tiles.columns + tx].push_back(r);
-          if (count == kBatch) flush();
+          if (count == batch) flush();
         });
   }
   flush();
