@@ -75,6 +75,13 @@ inline int32_t wrapIndex(int32_t i, int32_t n, Wrap wrap) {
   return 0;
 }
 
+// floor(x) for |x| <= 2^24 without libm (floor is exact, so any correct implementation — this
+// one, or the SIMD kernel's Floor — gives the same bits).
+inline float floorSmall(float x) {
+  const float t = static_cast<float>(static_cast<int32_t>(x));  // truncation toward zero
+  return t > x ? t - 1.0f : t;
+}
+
 // Reduces a coordinate to one period of its wrap mode, exactly: [0,1) for REPEAT, [0,2) for
 // MIRRORED_REPEAT (floor is exact and so is the subtraction), [-1, 2] for CLAMP_TO_EDGE.
 inline float reduceCoord(float u, Wrap wrap) {
@@ -82,9 +89,9 @@ inline float reduceCoord(float u, Wrap wrap) {
   u = u < 16777216.0f ? u : 16777216.0f;
   switch (wrap) {
     case Wrap::kRepeat:
-      return u - __builtin_floorf(u);
+      return u - floorSmall(u);
     case Wrap::kMirroredRepeat:
-      return u - 2.0f * __builtin_floorf(u * 0.5f);
+      return u - 2.0f * floorSmall(u * 0.5f);
     case Wrap::kClampToEdge:
       u = u > -1.0f ? u : -1.0f;
       return u < 2.0f ? u : 2.0f;
