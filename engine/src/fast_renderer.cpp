@@ -10,8 +10,8 @@
 // vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
 // after the pending opaque pixels of the tile have been resolved.
 //
-// Memory: the frame in tile-major order (colour + depth), plus a batch of at most kBatch
-// triangle records and their bins; a scene with more triangles is rasterized in batches.
+// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), plus a batch
+// of at most kBatch (kParallelBatch with workers) triangle records and their bins; a scene with more triangles is rasterized in batches.
 // All of it lives in a per-thread arena reused from frame to frame, so a steady stream of
 // frames allocates nothing. A tile is cleared when its first triangle arrives; tiles no
 // triangle touches are resolved straight from the clear values.
@@ -105,20 +105,23 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
     params[i] = drawParams(frame, draws[i], draws[i].texture >= 0 ? &views[i] : nullptr);
   }
 
-  std::vector<simd::TriangleSetup>& records = arena.records;  // kBatch slots, `count` used
-  std::vector<uint32_t>& record_draw = arena.record_draw;
-  std::vector<std::vector<uint32_t>>& bins = arena.bins;
-  const size_t batch = options.threads == 1 ? kBatch : kParallelBatch;
-  records.resize(batch);
-  record_draw.resize(batch);
-  size_t count = 0;
-  if (bins.size() < tile_count) bins.resize(tile_count);
-  for (auto& bin : bins) bin.clear();
   // Threads: tiles are independent, each owned by one worker while its bin runs, so no
   // lock touches pixel memory and the order inside each bin is the submission order.
   const int threads = options.threads > 0 ? options.threads
                                           : int(std::max(1u, std::thread::hardware_concurrency()));
   stats->threads = threads;
+
+  std::vector<simd::TriangleSetup>& records = arena.records;  // `batch` slots, `count` used
+  std::vector<uint32_t>& record_draw = arena.record_draw;
+  std::vector<std::vector<uint32_t>>& bins = arena.bins;
+  const size_t batch = threads == 1 ? kBatch : kParallelBatch;
+  if (records.size() < batch) {
+    records.resize(batch);
+    record_draw.resize(batch);
+  }
+  size_t count = 0;
+  if (bins.size() < tile_count) bins.resize(tile_count);
+  for (auto& bin : bins) bin.clear();
   if (threads > 1 && arena.worker_count != threads) {
     arena.workers = std::make_unique<tbb::task_arena>(threads);
     arena.worker_count = threads;

@@ -1,4 +1,5 @@
 // PNG output through stb_image_write (Debian's libstb).
+#include <new>
 #include <vector>
 
 #include <stb_image_write.h>
@@ -10,7 +11,12 @@ namespace tessera {
 Status writePng(const char* path, const FramebufferView& fb) {
   if (!path || !fb.color || fb.width < 1 || fb.height < 1)
     return Status::failure("writePng: invalid framebuffer or path");
-  std::vector<uint8_t> rgba(size_t(fb.width) * fb.height * 4);
+  std::vector<uint8_t> rgba;
+  try {
+    rgba.resize(size_t(fb.width) * fb.height * 4);
+  } catch (const std::bad_alloc&) {
+    return Status::failure(std::string("writePng '") + path + "': out of memory");
+  }
   for (int y = 0; y < fb.height; ++y) {
     const uint8_t* src = fb.color + size_t(y) * fb.row_stride;
     uint8_t* dst = &rgba[size_t(y) * fb.width * 4];
