@@ -11,10 +11,11 @@
 // after the pending opaque pixels of the tile have been resolved.
 //
 // Memory: the frame in tile-major order (colour, depth, visible-triangle ids), plus a batch
-// of at most kBatch (kParallelBatch with workers) triangle records and their bins; a scene with more triangles is rasterized in batches.
-// All of it lives in a per-thread arena reused from frame to frame, so a steady stream of
-// frames allocates nothing. A tile is cleared when its first triangle arrives; tiles no
-// triangle touches are resolved straight from the clear values.
+// of at most kBatch (kParallelBatch with workers) triangle records and their bins; a scene
+// with more triangles is rasterized in batches. All of it lives in a per-thread arena reused
+// from frame to frame, so a steady stream of frames allocates only two small per-draw arrays.
+// A tile is cleared when its first triangle arrives; tiles no triangle touches are resolved
+// straight from the clear values.
 #include <algorithm>
 #include <cstring>
 #include <memory>
