@@ -92,7 +92,7 @@ struct FramebufferView {
   int height = 0;                // 1..16384
   size_t row_stride = 0;         // bytes, >= 4 * width
   PixelFormat format = PixelFormat::kRGBA8;
-  float* depth = nullptr;        // optional: width*height floats, written when non-null
+  float* depth = nullptr;        // optional (4-byte aligned): width*height floats, written when non-null
   size_t depth_row_stride = 0;   // bytes, >= 4 * width (when depth is non-null)
 };
 
@@ -109,9 +109,13 @@ struct RenderStats {
 };
 
 // Clears and draws the scene seen by `camera` into `fb`. Aspect ratio = width / height.
-// Returns an error (and writes nothing) for an invalid framebuffer, camera or scene
-// reference (e.g. an index out of range); never throws. `stats` may be null.
-// Allocates per-call scratch memory proportional to the scene's vertex count.
+// Returns an error (and writes nothing) for an invalid framebuffer, camera, option or scene
+// reference (e.g. an index out of range, an instruction set this CPU or build lacks); never
+// throws. `stats` may be null.
+// Memory: scratch buffers (vertices, tiles, triangle batches) live in an arena per calling
+// thread and are reused by the next call, so steady rendering does not allocate them again.
+// Thread safety: render() may run concurrently from several threads on the same const Scene
+// (each thread has its own arena); the framebuffers must differ.
 Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
               const FramebufferView& fb, RenderStats* stats = nullptr);
 
