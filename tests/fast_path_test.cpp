@@ -38,6 +38,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -897,6 +898,31 @@ TEST(Threads, EveryCountEqualsReference) {
     checker.check(ref, rc.scene, rc.camera, o,
                   "random scene, seed " + std::to_string(seed) + ", threads " + std::to_string(o.threads));
   }
+}
+
+// Several application threads rendering the same const scene at once, each with its own
+// framebuffer and worker threads: every frame still equals the reference.
+TEST(Threads, ConcurrentCallersEqualReference) {
+  const SceneAndCamera s = makeProcedural(kProcedural[0], true);
+  RenderOptions o;
+  o.tile_size = 32;
+  const Target target{160, 90};
+  const Output ref = renderReference(s.scene, s.camera, o, target);
+  ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+  std::vector<int> mismatches(4, 0);
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 4; ++c)
+    callers.emplace_back([&, c] {
+      RenderOptions mine = o;
+      mine.path = RenderPath::kFast;
+      mine.threads = 1 + c % 3;
+      for (int frame = 0; frame < 4; ++frame) {
+        const Output out = renderFrame(s.scene, s.camera, mine, target);
+        if (!out.status.ok() || out.color != ref.color || out.depth != ref.depth) ++mismatches[c];
+      }
+    });
+  for (std::thread& t : callers) t.join();
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(mismatches[c], 0) << "caller " << c;
 }
 
 }  // namespace
