@@ -144,14 +144,23 @@ void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<Clip
     const int n = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
     if (clipped) ++stats->triangles_clipped;
     bool drew = false;
+    float flat[2][6];            // flat lighting (D, S) of this face, front and back side
+    bool flat_done[2] = {false, false};
     for (int k = 1; k + 1 < n; ++k) {  // the clipped polygon as a fan
       bool culled = false;
       const ClipVertex& a = clipped ? poly[0] : *tri[0];
       const ClipVertex& b = clipped ? poly[k] : *tri[1];
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
       if (!setupTriangle(frame, draw, a, b, c, mask, setup, &culled)) continue;
-      if (frame.shading == Shading::kFlat)  // once per face, from the unclipped triangle
-        faceLighting(frame, draw, tri, setup->back_facing, setup->flat_d, setup->flat_s);
+      if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
+        const int side = setup->back_facing ? 1 : 0;
+        if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
+        flat_done[side] = true;
+        for (int i = 0; i < 3; ++i) {
+          setup->flat_d[i] = flat[side][i];
+          setup->flat_s[i] = flat[side][3 + i];
+        }
+      }
       ++stats->triangles_drawn;
       drew = true;
       emit(*setup);
