@@ -868,6 +868,144 @@ TEST(Coverage, CountsMatchReference) {
 
 
 // ---------------------------------------------------------------------------------------------
+// The parallel front end: chunks of triangles set up in parallel into slots of a round, and
+// draws grouped for the vertex stage. Its edge cases are exercised on purpose here.
+
+// Triangles that all cross the near plane: each clips to a quad, i.e. two setups, so every
+// chunk of the front end needs more record slots than it has and has to stop early and be
+// resumed in the next round.
+Scene nearPlaneScene(int triangles, uint32_t seed) {
+  Rng rng(seed);
+  Scene s;
+  Mesh mesh;
+  Primitive p;
+  for (int i = 0; i < triangles; ++i) {
+    const glm::vec3 behind(rng.range(-1.0f, 1.0f), rng.range(-1.0f, 1.0f), rng.range(0.2f, 2.0f));
+    for (const glm::vec3& v : {behind, glm::vec3(rng.range(-3.0f, 3.0f), rng.range(-3.0f, 3.0f), rng.range(-6.0f, -1.0f)),
+                               glm::vec3(rng.range(-3.0f, 3.0f), rng.range(-3.0f, 3.0f), rng.range(-6.0f, -1.0f))}) {
+      p.indices.push_back(uint32_t(p.positions.size()));
+      p.positions.push_back(v);
+      p.colors.push_back(glm::vec4(rng.vec3(0.0f, 1.0f), 1.0f));
+    }
+  }
+  generateNormals(p, 60.0f);
+  mesh.primitives.push_back(std::move(p));
+  s.meshes.push_back(std::move(mesh));
+  Instance inst;
+  inst.mesh = 0;
+  s.instances.push_back(inst);
+  Light l;
+  l.position = glm::vec3(0.5f, 1.0f, 0.0f);
+  s.lights.push_back(l);
+  return s;
+}
+
+TEST(FrontEnd, ChunksThatRunOutOfSlotsEqualReference) {
+  const Scene scene = nearPlaneScene(3000, 7);
+  Camera cam;
+  cam.eye = glm::vec3(0.0f);
+  cam.target = glm::vec3(0.0f, 0.0f, -1.0f);
+  cam.znear = 0.5f;
+  cam.zfar = 10.0f;
+  const std::vector<Isa> isas = availableIsas();
+  Checker checker;
+  for (Shading shading : kShadings) {
+    RenderOptions o;
+    o.shading = shading;
+    o.cull = CullMode::kNone;
+    o.tile_size = 32;
+    const Output ref = renderReference(scene, cam, o, Target{160, 90});
+    ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+    // The premise: clipping gives ~1.6 setups per triangle (a chunk has room for 1.25).
+    EXPECT_EQ(ref.stats.triangles_clipped, 3000u);
+    EXPECT_GT(ref.stats.triangles_drawn, 4200u);
+    for (int threads : {1, 2, 3}) {
+      o.threads = threads;
+      o.isa = isas[size_t(threads) % isas.size()];
+      checker.check(ref, scene, cam, o, std::string("near-plane scene, ") + shadingName(shading) +
+                                            ", threads " + std::to_string(threads));
+      // Redone chunks must not count (or draw) twice.
+      o.path = RenderPath::kFast;
+      const Output fast = renderFrame(scene, cam, o, Target{160, 90});
+      EXPECT_EQ(fast.stats.triangles_in, ref.stats.triangles_in);
+      EXPECT_EQ(fast.stats.triangles_drawn, ref.stats.triangles_drawn);
+      EXPECT_EQ(fast.stats.pixels_shaded, ref.stats.pixels_shaded);
+    }
+  }
+  EXPECT_EQ(checker.checks(), 9);
+}
+
+// More vertices than the vertex stage transforms ahead (2^18): the draws are split into
+// groups, and a draw larger than the budget is transformed alone.
+TEST(FrontEnd, DrawGroupsBeyondTheVertexBudgetEqualReference) {
+  Scene scene = makePeerSphere(300, false);  // ~90k vertices per instance
+  const Camera cam = frameScene(scene);
+  Light eye;
+  eye.position = cam.eye;
+  scene.lights.push_back(eye);
+  Primitive big = scene.meshes[0].primitives[0];  // 4x the vertices: over the budget alone
+  Primitive& grown = big;
+  const size_t n = grown.positions.size();
+  for (int copy = 1; copy < 4; ++copy)
+    for (size_t i = 0; i < n; ++i) {
+      grown.positions.push_back(grown.positions[i] * (1.0f - 0.01f * float(copy)));
+      grown.normals.push_back(grown.normals[i]);
+      if (!grown.uv0.empty()) grown.uv0.push_back(grown.uv0[i]);
+    }
+  const size_t base_indices = grown.indices.size();
+  for (int copy = 1; copy < 4; ++copy)
+    for (size_t i = 0; i < base_indices; ++i) grown.indices.push_back(grown.indices[i] + uint32_t(copy * n));
+  Mesh big_mesh;
+  big_mesh.primitives.push_back(std::move(big));
+  scene.meshes.push_back(std::move(big_mesh));
+  for (int i = 0; i < 4; ++i) {  // 4 small instances (grouped 2 by 2), the big one, 1 small
+    Instance inst;
+    inst.mesh = i == 3 ? 1 : 0;
+    inst.world = glm::translate(glm::mat4(1.0f), glm::vec3(0.3f * float(i) - 0.45f, 0.0f, 0.0f));
+    scene.instances.push_back(inst);
+  }
+  ASSERT_GT(n * 4, size_t(1) << 18);
+  RenderOptions o;
+  o.isa = availableIsas()[0];
+  const Output ref = renderReference(scene, cam, o, Target{160, 90});
+  ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+  Checker checker;
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    checker.check(ref, scene, cam, o, "vertex groups, threads " + std::to_string(threads));
+  }
+}
+
+// The counts and the stage times of a frame are consistent, and both paths count alike.
+TEST(FrontEnd, StatsAreConsistent) {
+  const SceneAndCamera s = makeProcedural(kProcedural[4], true);
+  for (int threads : {1, 2}) {
+    RenderOptions o;
+    o.threads = threads;
+    const Output fast = renderFrame(s.scene, s.camera, o, Target{320, 180});
+    const Output ref = renderReference(s.scene, s.camera, o, Target{320, 180});
+    ASSERT_TRUE(fast.status.ok() && ref.status.ok());
+    const RenderStats& f = fast.stats;
+    EXPECT_EQ(f.triangles_in, 2u * 100 * 100);
+    EXPECT_EQ(f.triangles_in, ref.stats.triangles_in);
+    EXPECT_EQ(f.triangles_culled, ref.stats.triangles_culled);
+    EXPECT_EQ(f.triangles_clipped, ref.stats.triangles_clipped);
+    EXPECT_EQ(f.triangles_drawn, ref.stats.triangles_drawn);
+    EXPECT_LE(f.triangles_culled, f.triangles_in);
+    EXPECT_GT(f.tiles_touched, 0u);
+    EXPECT_LE(f.tiles_touched, uint64_t(5 * 3));  // 320x180 in 64-pixel tiles
+    EXPECT_EQ(f.threads, threads);
+    EXPECT_GT(f.memory_bytes, size_t(320 * 180 * 12));  // at least the tiles' colour, depth, ids
+    const RenderStats::Stages& st = f.stages;
+    for (double ms : {st.prepare_ms, st.geometry_ms, st.setup_ms, st.raster_ms, st.resolve_ms})
+      EXPECT_GE(ms, 0.0);
+    EXPECT_GT(st.setup_ms + st.raster_ms, 0.0);
+    EXPECT_LE(st.prepare_ms + st.geometry_ms + st.setup_ms + st.raster_ms + st.resolve_ms,
+              f.milliseconds * 1.001 + 1e-3);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Thread counts: tiles are rasterized in parallel; every count gives the reference's bytes.
 
 TEST(Threads, EveryCountEqualsReference) {

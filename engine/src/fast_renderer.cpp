@@ -1,7 +1,16 @@
-// The fast path: triangles are set up in submission order, binned into square tiles, and
-// each tile is rasterized and shaded by the SIMD kernels from its own colour and depth
-// memory, then resolved to the framebuffer once. Bins keep submission order, so the result
-// equals the reference byte for byte.
+// The fast path: triangles are set up in parallel, binned into square tiles in submission
+// order, and each tile is rasterized and shaded by the SIMD kernels from its own colour and
+// depth memory, then resolved to the framebuffer once. Bins keep submission order, so the
+// result equals the reference byte for byte whatever the thread count.
+//
+// Front end, in rounds: a group of draws has its vertices transformed (in parallel over
+// blocks of vertices), then its triangles are cut into chunks that are clipped and set up in
+// parallel, each into its own stretch of the round's record slots. Binning then walks the
+// chunks in order, so every bin lists triangles in submission order without locks. A chunk
+// whose clipping produced more setups than its slots hold stops early; it and the chunks
+// after it are redone in the next round (the later chunks' work is dropped: rare, and
+// order-preserving). Each round's tiles are then rasterized in parallel, each tile by one
+// worker at a time.
 //
 // Opaque triangles are shaded deferred: the visibility kernel records, per pixel, the last
 // triangle that passed the depth test, and the resolve kernel shades each such pixel once
@@ -10,12 +19,12 @@
 // vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
 // after the pending opaque pixels of the tile have been resolved.
 //
-// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), plus a batch
-// of at most kBatch (kParallelBatch with workers) triangle records and their bins; a scene
-// with more triangles is rasterized in batches. All of it lives in a per-thread arena reused
-// from frame to frame, so a steady stream of frames allocates only two small per-draw arrays.
-// A tile is cleared when its first triangle arrives; tiles no triangle touches are resolved
-// straight from the clear values.
+// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), a round of
+// triangle records and their bins, and the transformed vertices of at most kVertexBudget
+// vertices (or of one larger draw). All of it lives in the FastArena of the render context
+// and is reused from frame to frame: steady rendering allocates nothing. A tile is cleared
+// when its first triangle arrives; tiles no triangle touches are resolved straight from the
+// clear values.
 #include <algorithm>
 #include <cstring>
 #include <memory>
@@ -31,34 +40,41 @@
 namespace tessera::pipeline {
 namespace {
 
-// Triangle records per batch: ~2 MiB, mostly cache-resident, on one thread; with workers,
-// larger batches mean fewer parallel phases (idle TBB workers spin, and on few cores steal
-// time from the serial front end between phases).
-constexpr size_t kBatch = 1 << 12;
-constexpr size_t kParallelBatch = 1 << 16;
-constexpr int kRowPadding = 16;     // lets kernels load/store whole vectors at row ends
+// Record slots per round: ~2 MiB of records on one thread, cache-resident while binned and
+// rasterized; with workers, larger rounds mean fewer parallel phases.
+constexpr size_t kRoundSlots = 1 << 12;
+constexpr size_t kParallelRoundSlots = 1 << 14;
+constexpr size_t kChunkTriangles = 512;   // set up by one worker
+constexpr size_t kVertexBlock = 2048;     // transformed by one worker
+constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~36 MiB)
+constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 
 struct Tiles {
+  explicit Tiles(const Allocator* h) : color(h), depth(h), ids(h), touched(h) {}
   int size = 0, columns = 0, rows = 0, stride = 0;
-  std::vector<uint32_t> color;
-  std::vector<float> depth;
-  std::vector<uint32_t> ids;
-  std::vector<uint8_t> touched;
+  Scratch<uint32_t> color;
+  Scratch<float> depth;
+  Scratch<uint32_t> ids;
+  Scratch<uint8_t> touched;
   size_t tileElements() const { return size_t(size) * stride; }
 };
 
-struct Arena {
-  Tiles tiles;
-  std::vector<uint32_t> busy;         // the tiles with work in the current batch
-  std::vector<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after a batch)
-  std::unique_ptr<tbb::task_arena> workers;
-  int worker_count = 0;
-  std::vector<simd::TriangleSetup> records;
-  std::vector<uint32_t> record_draw;
-  std::vector<std::vector<uint32_t>> bins;
-  std::vector<ClipVertex> verts;
+struct VertexJob {  // vertices [first, last) of draws[draw]
+  uint32_t draw;
+  size_t first, last;
+};
+struct Chunk {  // triangles [first, last) of draws[draw]
+  uint32_t draw;
+  size_t first, last;
+};
+struct ChunkResult {  // a chunk's stretch of record slots in this round, and what it did
+  size_t base, capacity, count, next;
+  SetupCounts counts;
+};
+struct TileRect {  // the tiles a record's bounding box overlaps, inclusive
+  uint16_t x0, y0, x1, y1;
 };
 
 simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
@@ -81,13 +97,49 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 
 }  // namespace
 
-void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
-                const RenderOptions& options, const FramebufferView& fb,
-                const simd::Kernels& kernels, RenderStats* stats) {
-  // The calling thread's arena. Workers must use this reference: naming the thread_local
-  // inside a lambda that runs on a worker would reach the worker's own, empty arena.
-  static thread_local Arena thread_arena;
-  Arena& arena = thread_arena;
+struct FastArena {
+  explicit FastArena(const Allocator* h)
+      : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
+        verts(h), vertex_base(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
+        hooks(h) {}
+  Tiles tiles;
+  Scratch<uint32_t> busy;         // the tiles with work in the current round
+  Scratch<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after the frame)
+  Scratch<simd::TriangleSetup> records;  // the round's slots
+  Scratch<uint32_t> record_draw;
+  Scratch<TileRect> rects;
+  Scratch<Scratch<uint32_t>> bins;
+  Scratch<ClipVertex> verts;       // the current draw group's vertices
+  Scratch<size_t> vertex_base;     // per draw of the group: its first vertex in verts
+  Scratch<VertexJob> vertex_jobs;
+  Scratch<Chunk> chunks;
+  Scratch<ChunkResult> results;
+  Scratch<simd::TextureView> views;
+  Scratch<simd::DrawParams> params;
+  std::unique_ptr<tbb::task_arena> workers;
+  int worker_count = 0;
+  const Allocator* hooks;
+
+  size_t bytes() const {
+    size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
+               scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
+               scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
+               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(vertex_base) +
+               scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(results) +
+               scratchBytes(views) + scratchBytes(params);
+    for (const auto& bin : bins) n += scratchBytes(bin);
+    return n;
+  }
+};
+
+void FastArenaDeleter::operator()(FastArena* arena) const { delete arena; }
+FastArenaPtr makeFastArena(const Allocator* hooks) { return FastArenaPtr(new FastArena(hooks)); }
+size_t fastArenaBytes(const FastArena& arena) { return arena.bytes(); }
+
+void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
+                const std::vector<Draw>& draws, const RenderOptions& options,
+                const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats) {
+  Stopwatch clock;
   Tiles& tiles = arena.tiles;
   tiles.size = options.tile_size;
   tiles.columns = (fb.width + tiles.size - 1) / tiles.size;
@@ -98,9 +150,12 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   tiles.depth.resize(tile_count * tiles.tileElements());
   tiles.ids.resize(tile_count * tiles.tileElements());
   tiles.touched.assign(tile_count, 0);
+  arena.tile_shaded.assign(tile_count, 0);
 
-  std::vector<simd::TextureView> views(draws.size());
-  std::vector<simd::DrawParams> params(draws.size());
+  Scratch<simd::TextureView>& views = arena.views;
+  Scratch<simd::DrawParams>& params = arena.params;
+  views.resize(draws.size());
+  params.resize(draws.size());
   for (size_t i = 0; i < draws.size(); ++i) {
     if (draws[i].texture >= 0) views[i] = textureView(frame, scene, draws[i]);
     params[i] = drawParams(frame, draws[i], draws[i].texture >= 0 ? &views[i] : nullptr);
@@ -111,25 +166,13 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
   const int threads = options.threads > 0 ? options.threads
                                           : int(std::max(1u, std::thread::hardware_concurrency()));
   stats->threads = threads;
-
-  std::vector<simd::TriangleSetup>& records = arena.records;  // `batch` slots, `count` used
-  std::vector<uint32_t>& record_draw = arena.record_draw;
-  std::vector<std::vector<uint32_t>>& bins = arena.bins;
-  const size_t batch = threads == 1 ? kBatch : kParallelBatch;
-  if (records.size() < batch) {
-    records.resize(batch);
-    record_draw.resize(batch);
-  }
-  size_t count = 0;
-  if (bins.size() < tile_count) bins.resize(tile_count);
-  for (auto& bin : bins) bin.clear();
   if (threads > 1 && arena.worker_count != threads) {
     arena.workers = std::make_unique<tbb::task_arena>(threads);
     arena.worker_count = threads;
   }
-  // A batch that touches few tiles (small triangles, spatially coherent) is cheaper serial.
-  auto forEachTile = [&](size_t n, auto&& body) {
-    if (threads == 1 || n < size_t(2 * threads)) {
+  // body(i) for i in [0, n), on the workers when there are at least min_parallel items.
+  auto forEach = [&](size_t n, size_t min_parallel, auto&& body) {
+    if (threads == 1 || n < min_parallel) {
       for (size_t i = 0; i < n; ++i) body(i);
       return;
     }
@@ -139,7 +182,20 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
       });
     });
   };
-  arena.tile_shaded.assign(tile_count, 0);
+
+  Scratch<simd::TriangleSetup>& records = arena.records;
+  Scratch<uint32_t>& record_draw = arena.record_draw;
+  Scratch<TileRect>& rects = arena.rects;
+  Scratch<Scratch<uint32_t>>& bins = arena.bins;
+  const size_t round_slots = threads == 1 ? kRoundSlots : kParallelRoundSlots;
+  if (records.size() < round_slots) {
+    records.resize(round_slots);
+    record_draw.resize(round_slots);
+    rects.resize(round_slots);
+  }
+  if (bins.size() < tile_count) bins.resize(tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
+  for (auto& bin : bins) bin.clear();
+  stats->stages.prepare_ms += clock.lap();
 
   auto drawTile = [&](size_t tile) {
     const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
@@ -164,35 +220,98 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
     if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
     bins[tile].clear();
   };
-  auto flush = [&]() {
+  // A round that touches few tiles (small triangles, spatially coherent) is cheaper serial.
+  auto rasterRound = [&]() {
     arena.busy.clear();
     for (size_t tile = 0; tile < tile_count; ++tile)
       if (!bins[tile].empty()) arena.busy.push_back(uint32_t(tile));
-    forEachTile(arena.busy.size(), [&](size_t i) { drawTile(arena.busy[i]); });
-    count = 0;
+    forEach(arena.busy.size(), size_t(2 * threads), [&](size_t i) { drawTile(arena.busy[i]); });
   };
 
-  std::vector<ClipVertex>& verts = arena.verts;
   const int shift = __builtin_ctz(unsigned(tiles.size));
-  for (size_t d = 0; d < draws.size(); ++d) {
-    forEachSetupTriangle(
-        frame, draws[d], &verts, stats, [&]() -> simd::TriangleSetup& { return records[count]; },
-        [&](const simd::TriangleSetup& setup) {
-          const uint32_t r = uint32_t(count++);
-          record_draw[r] = uint32_t(d);
-          for (int ty = setup.min_y >> shift; ty <= setup.max_y >> shift; ++ty)
-            for (int tx = setup.min_x >> shift; tx <= setup.max_x >> shift; ++tx)
-              bins[size_t(ty) * tiles.columns + tx].push_back(r);
-          if (count == batch) flush();
-        });
-  }
-  flush();
+  for (size_t group = 0; group < draws.size();) {
+    // The vertex stage for a group of draws: at most kVertexBudget vertices, or one draw.
+    size_t group_end = group, total = 0;
+    arena.vertex_base.clear();
+    arena.vertex_jobs.clear();
+    arena.chunks.clear();
+    do {
+      const size_t n = draws[group_end].prim->positions.size();
+      const size_t triangles = draws[group_end].prim->indices.size() / 3;
+      arena.vertex_base.push_back(total);
+      for (size_t v = 0; v < n; v += kVertexBlock)
+        arena.vertex_jobs.push_back({uint32_t(group_end), v, std::min(n, v + kVertexBlock)});
+      for (size_t t = 0; t < triangles; t += kChunkTriangles)
+        arena.chunks.push_back({uint32_t(group_end), t, std::min(triangles, t + kChunkTriangles)});
+      total += n;
+      ++group_end;
+    } while (group_end < draws.size() && total + draws[group_end].prim->positions.size() <= kVertexBudget);
+    arena.verts.resize(total);
+    forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
+      const VertexJob& job = arena.vertex_jobs[i];
+      transformVertices(frame, draws[job.draw], job.first, job.last,
+                        arena.verts.data() + arena.vertex_base[job.draw - group] + job.first);
+    });
+    stats->stages.geometry_ms += clock.lap();
 
-  for (uint64_t n : arena.tile_shaded) stats->pixels_shaded += n;
+    for (size_t c = 0; c < arena.chunks.size();) {
+      // This round's chunks, each with room for its setups (clipping may add some).
+      arena.results.clear();
+      size_t slots = 0;
+      for (size_t k = c; k < arena.chunks.size(); ++k) {
+        const size_t triangles = arena.chunks[k].last - arena.chunks[k].first;
+        const size_t capacity = std::min(triangles * kMaxSetupsPerTriangle,
+                                         triangles + triangles / 4 + kMaxSetupsPerTriangle);
+        if (slots + capacity > round_slots) break;
+        arena.results.push_back({slots, capacity, 0, 0, {}});
+        slots += capacity;
+      }
+      forEach(arena.results.size(), 2, [&](size_t j) {
+        const Chunk& chunk = arena.chunks[c + j];
+        ChunkResult& r = arena.results[j];
+        const ClipVertex* verts = arena.verts.data() + arena.vertex_base[chunk.draw - group];
+        r.next = setupTriangles(frame, draws[chunk.draw], verts, chunk.first, chunk.last,
+                                records.data() + r.base, r.capacity, &r.count, &r.counts);
+        for (size_t i = r.base; i < r.base + r.count; ++i) {
+          const simd::TriangleSetup& t = records[i];
+          record_draw[i] = chunk.draw;
+          rects[i] = {uint16_t(t.min_x >> shift), uint16_t(t.min_y >> shift),
+                      uint16_t(t.max_x >> shift), uint16_t(t.max_y >> shift)};
+        }
+      });
+      // Binning in chunk order = submission order, up to the first chunk that ran out of
+      // room; the rest of that chunk (and the chunks after it) go to the next round.
+      size_t next = c;
+      for (size_t j = 0; j < arena.results.size(); ++j) {
+        const ChunkResult& r = arena.results[j];
+        r.counts.addTo(stats);
+        for (size_t i = r.base; i < r.base + r.count; ++i)
+          for (int ty = rects[i].y0; ty <= rects[i].y1; ++ty)
+            for (int tx = rects[i].x0; tx <= rects[i].x1; ++tx)
+              bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(i));
+        Chunk& chunk = arena.chunks[c + j];
+        if (r.next < chunk.last) {
+          chunk.first = r.next;
+          break;
+        }
+        next = c + j + 1;
+      }
+      stats->stages.setup_ms += clock.lap();
+      rasterRound();
+      stats->stages.raster_ms += clock.lap();
+      c = next;
+    }
+    group = group_end;
+  }
+
+  for (size_t tile = 0; tile < tile_count; ++tile) {
+    stats->pixels_shaded += arena.tile_shaded[tile];
+    stats->tiles_touched += tiles.touched[tile];
+  }
 
   // Resolve: tile memory -> the caller's framebuffer (any alignment: rows are memcpy'd).
   const bool bgra = fb.format == PixelFormat::kBGRA8;
-  forEachTile(tile_count, [&](size_t tile) {
+  forEach(tile_count, 2, [&](size_t tile) {
     const simd::TileTarget t = tileTarget(tiles, int(tile), fb, options, nullptr);
     const bool touched = tiles.touched[tile];
     uint32_t row[256 + kRowPadding];
@@ -211,6 +330,7 @@ void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>&
       else std::fill_n(depth, t.width, 1.0f);
     }
   });
+  stats->stages.resolve_ms += clock.lap();
 }
 
 }  // namespace tessera::pipeline

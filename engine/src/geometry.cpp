@@ -13,11 +13,13 @@ namespace {
 
 const Material kDefaultMaterial{};
 
-Status checkPrimitive(const Scene& scene, const Primitive& p, const std::string& where) {
+Status checkPrimitive(const Scene& scene, const Primitive& p, int mesh, size_t index) {
+  // Built only on failure: this runs for every primitive of every frame.
+  auto where = [&] { return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(index); };
   const size_t n = p.positions.size();
   auto sized = [&](size_t size, const char* what) -> Status {
     if (size != 0 && size != n)
-      return Status::failure(where + ": " + what + " has " + std::to_string(size) +
+      return Status::failure(where() + ": " + what + " has " + std::to_string(size) +
                              " entries for " + std::to_string(n) + " positions");
     return {};
   };
@@ -26,14 +28,17 @@ Status checkPrimitive(const Scene& scene, const Primitive& p, const std::string&
                    sized(p.colors.size(), "colors")})
     if (!s.ok()) return s;
   if (p.indices.size() % 3 != 0)
-    return Status::failure(where + ": index count " + std::to_string(p.indices.size()) +
+    return Status::failure(where() + ": index count " + std::to_string(p.indices.size()) +
                            " is not a multiple of 3");
-  for (uint32_t i : p.indices)
-    if (i >= n)
-      return Status::failure(where + ": index " + std::to_string(i) + " is out of range (" +
-                             std::to_string(n) + " vertices)");
+  bool out_of_range = false;  // branch-free, so that the compiler vectorizes the scan
+  for (uint32_t i : p.indices) out_of_range |= i >= n;
+  if (out_of_range)
+    for (uint32_t i : p.indices)
+      if (i >= n)
+        return Status::failure(where() + ": index " + std::to_string(i) + " is out of range (" +
+                               std::to_string(n) + " vertices)");
   if (p.material < -1 || p.material >= int(scene.materials.size()))
-    return Status::failure(where + ": material " + std::to_string(p.material) + " does not exist");
+    return Status::failure(where() + ": material " + std::to_string(p.material) + " does not exist");
   return {};
 }
 
@@ -110,8 +115,15 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
       return Status::failure("material " + std::to_string(m) + ": texcoord must be 0 or 1");
   }
 
+  // Reuse the previous frame's tables (steady rendering allocates nothing).
   Frame& f = *frame;
+  std::vector<simd::ShadeLight> lights = std::move(f.lights);
+  std::vector<std::vector<simd::TexLevel>> tex_levels = std::move(f.tex_levels);
   f = Frame{};
+  f.lights = std::move(lights);
+  f.lights.clear();
+  f.tex_levels = std::move(tex_levels);
+  f.tex_levels.resize(scene.textures.size());
   f.width = fb.width;
   f.height = fb.height;
   if (camera.use_matrices) {
@@ -146,10 +158,10 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
   // and edge functions below 2^48.
   f.guard_x = 32768.0f / float(fb.width);
   f.guard_y = 32768.0f / float(fb.height);
-  for (const Texture& t : scene.textures) {
-    std::vector<simd::TexLevel> levels;
-    for (const MipLevel& l : t.levels) levels.push_back({l.rgba.data(), l.width, l.height});
-    f.tex_levels.push_back(std::move(levels));
+  for (size_t t = 0; t < scene.textures.size(); ++t) {
+    std::vector<simd::TexLevel>& levels = f.tex_levels[t];
+    levels.clear();
+    for (const MipLevel& l : scene.textures[t].levels) levels.push_back({l.rgba.data(), l.width, l.height});
   }
 
   draws->clear();
@@ -162,8 +174,7 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
     const Mesh& mesh = scene.meshes[inst.mesh];
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const Primitive& prim = mesh.primitives[p];
-      const std::string where = "mesh " + std::to_string(inst.mesh) + " primitive " + std::to_string(p);
-      Status s = checkPrimitive(scene, prim, where);
+      Status s = checkPrimitive(scene, prim, inst.mesh, p);
       if (!s.ok()) return s;
       if (prim.indices.empty()) continue;
       Draw d;
@@ -223,13 +234,12 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
   return p;
 }
 
-void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out) {
+void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_t last,
+                       ClipVertex* out) {
   const Primitive& p = *draw.prim;
-  const size_t n = p.positions.size();
-  out->resize(n);
   const bool gouraud = frame.shading == Shading::kGouraud;
-  for (size_t i = 0; i < n; ++i) {
-    ClipVertex& cv = (*out)[i];
+  for (size_t i = first; i < last; ++i) {
+    ClipVertex& cv = out[i - first];
     const glm::vec4 world = draw.world * glm::vec4(p.positions[i], 1.0f);
     const glm::vec4 clip = frame.view_proj * world;
     for (int k = 0; k < 4; ++k) cv.pos[k] = clip[k];

@@ -9,7 +9,11 @@
 // Everything here is scalar and deterministic; the fast path reuses it or mirrors it exactly.
 #pragma once
 
+#include <chrono>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <vector>
 
 #include "tessera/render.h"
@@ -28,6 +32,42 @@ using simd::kVaryingCount;
 using simd::kWorldPos;
 using simd::Plane;
 using simd::TriangleSetup;
+
+// ---- scratch memory
+// std::allocator over the application's Allocator hooks (render.h); 64-byte aligned blocks
+// so that tile rows and records start on cache lines. Throws std::bad_alloc when the hooks
+// give nothing (render() turns that into "out of memory").
+template <class T>
+struct ScratchAllocator {
+  using value_type = T;
+  static constexpr size_t kAlignment = alignof(T) > 64 ? alignof(T) : 64;
+  const Allocator* hooks = nullptr;  // null or without functions: operator new
+
+  ScratchAllocator() = default;
+  ScratchAllocator(const Allocator* h) : hooks(h) {}  // implicit: Scratch<T> v(hooks)
+  template <class U>
+  ScratchAllocator(const ScratchAllocator<U>& o) : hooks(o.hooks) {}
+  T* allocate(size_t n) {
+    const size_t bytes = n * sizeof(T);
+    void* p = hooks && hooks->allocate ? hooks->allocate(hooks->user, bytes, kAlignment)
+                                       : ::operator new(bytes, std::align_val_t(kAlignment), std::nothrow);
+    if (!p) throw std::bad_alloc();
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t n) {
+    if (hooks && hooks->deallocate) hooks->deallocate(hooks->user, p, n * sizeof(T), kAlignment);
+    else ::operator delete(p, std::align_val_t(kAlignment));
+  }
+  template <class U>
+  bool operator==(const ScratchAllocator<U>& o) const { return hooks == o.hooks; }
+  template <class U>
+  bool operator!=(const ScratchAllocator<U>& o) const { return hooks != o.hooks; }
+};
+template <class T>
+using Scratch = std::vector<T, ScratchAllocator<T>>;
+
+template <class T>
+size_t scratchBytes(const Scratch<T>& v) { return v.capacity() * sizeof(T); }
 
 struct ClipVertex {
   float pos[4];  // clip space x, y, z, w
@@ -86,8 +126,10 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
 // Perspective divide, viewport and 16.8 snap of v (fills sx, sy, z, q).
 void projectVertex(const Frame& frame, ClipVertex* v);
 
-// Vertex stage for one draw: clip position and varyings of every vertex.
-void transformVertices(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* out);
+// Vertex stage: clip position, window position and varyings of a draw's vertices
+// [first, last), written to out[0 .. last - first).
+void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_t last,
+                       ClipVertex* out);
 
 // Flat shading's per-face lighting: D and S at the centroid with the face normal.
 void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const tri[3],
@@ -120,62 +162,66 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
                    TriangleSetup* out, bool* culled);
 
-}  // namespace tessera::pipeline
+// The most setups one input triangle can give (its clipped polygon as a fan).
+inline constexpr size_t kMaxSetupsPerTriangle = kMaxClipVertices - 2;
 
-namespace tessera::pipeline {
-
-// ---- the geometry front end shared by every path
-// Transforms a draw's vertices (into *verts), clips, sets up and culls each triangle in
-// index order, fills flat lighting, counts stats, and calls emit(setup) for each triangle
-// that reaches the rasterizer (a clipped triangle may give several). Each setup is written
-// into slot() — the caller's storage — which is asked again after every emit.
-template <class Slot, class Emit>
-void forEachSetupTriangle(const Frame& frame, const Draw& draw, std::vector<ClipVertex>* verts,
-                          RenderStats* stats, Slot&& slot, Emit&& emit) {
-  transformVertices(frame, draw, verts);
-  const uint32_t mask = varyingMask(frame, draw);
-  const std::vector<uint32_t>& idx = draw.prim->indices;
-  TriangleSetup* setup = &slot();
-  for (size_t i = 0; i + 2 < idx.size(); i += 3) {
-    ++stats->triangles_in;
-    const ClipVertex* tri[3] = {&(*verts)[idx[i]], &(*verts)[idx[i + 1]], &(*verts)[idx[i + 2]]};
-    ClipVertex poly[kMaxClipVertices];
-    bool clipped = false;
-    const int n = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
-    if (clipped) ++stats->triangles_clipped;
-    bool drew = false;
-    float flat[2][6];            // flat lighting (D, S) of this face, front and back side
-    bool flat_done[2] = {false, false};
-    for (int k = 1; k + 1 < n; ++k) {  // the clipped polygon as a fan
-      bool culled = false;
-      const ClipVertex& a = clipped ? poly[0] : *tri[0];
-      const ClipVertex& b = clipped ? poly[k] : *tri[1];
-      const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
-      if (!setupTriangle(frame, draw, a, b, c, mask, setup, &culled)) continue;
-      if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
-        const int side = setup->back_facing ? 1 : 0;
-        if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
-        flat_done[side] = true;
-        for (int i = 0; i < 3; ++i) {
-          setup->flat_d[i] = flat[side][i];
-          setup->flat_s[i] = flat[side][3 + i];
-        }
-      }
-      ++stats->triangles_drawn;
-      drew = true;
-      emit(*setup);
-      setup = &slot();
-    }
-    if (!drew) ++stats->triangles_culled;
+// Triangle counts of a stretch of the front end; summed into RenderStats in order.
+struct SetupCounts {
+  uint64_t in = 0, culled = 0, clipped = 0, drawn = 0;
+  void addTo(RenderStats* s) const {
+    s->triangles_in += in;
+    s->triangles_culled += culled;
+    s->triangles_clipped += clipped;
+    s->triangles_drawn += drawn;
   }
-}
+};
+
+// The front end after the vertex stage, for triangles [first, last) of a draw whose
+// vertices (all of them, transformed) are `verts`: clips, sets up and culls each triangle in
+// index order and fills flat lighting. The setups that reach the rasterizer go to out[],
+// in order (a clipped triangle may give several). Stops before a triangle when fewer than
+// kMaxSetupsPerTriangle slots of `capacity` remain. Returns the first triangle not done
+// (last when all are); *count receives the setups written.
+size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
+                      size_t first, size_t last, TriangleSetup* out, size_t capacity,
+                      size_t* count, SetupCounts* counts);
+
+// Stage timings: lap() returns the wall-clock milliseconds since the previous lap.
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // ---- render paths (each clears and fills the whole framebuffer)
-void renderReference(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
-                     const RenderOptions& options, const FramebufferView& fb, RenderStats* stats);
-void renderFast(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
-                const RenderOptions& options, const FramebufferView& fb,
-                const simd::Kernels& kernels, RenderStats* stats);
+// Their scratch memory, kept by a RenderContext from frame to frame.
+struct ReferenceScratch {
+  explicit ReferenceScratch(const Allocator* hooks) : verts(hooks), depth(hooks) {}
+  Scratch<ClipVertex> verts;
+  Scratch<float> depth;
+  size_t bytes() const { return scratchBytes(verts) + scratchBytes(depth); }
+};
+struct FastArena;  // fast_renderer.cpp
+struct FastArenaDeleter {
+  void operator()(FastArena* arena) const;
+};
+using FastArenaPtr = std::unique_ptr<FastArena, FastArenaDeleter>;
+FastArenaPtr makeFastArena(const Allocator* hooks);
+size_t fastArenaBytes(const FastArena& arena);
+
+void renderReference(ReferenceScratch& scratch, const Scene& scene, const Frame& frame,
+                     const std::vector<Draw>& draws, const RenderOptions& options,
+                     const FramebufferView& fb, RenderStats* stats);
+void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
+                const std::vector<Draw>& draws, const RenderOptions& options,
+                const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats);
 
 // ---- framebuffer access (RGBA8 packed with R in the low byte, as the kernels produce it)
 inline uint8_t* pixelAddress(const FramebufferView& fb, int x, int y) {

@@ -6,8 +6,6 @@
 //   depth     : z plane at the pixel centre, clamped to [0, 1], test LESS
 //   fragment  : simd::shadeFragment (fragment.h), the scalar twin of the raster kernel
 //   write     : colour always, depth unless the material blends
-#include <vector>
-
 #include "pipeline.h"
 #include "tessera/simd/fragment.h"
 
@@ -15,7 +13,7 @@ namespace tessera::pipeline {
 namespace {
 
 void rasterize(const TriangleSetup& t, const simd::DrawParams& params, const FramebufferView& fb,
-               std::vector<float>& depth, uint32_t* coverage_count, RenderStats* stats) {
+               Scratch<float>& depth, uint32_t* coverage_count, RenderStats* stats) {
   for (int py = t.min_y; py <= t.max_y; ++py) {
     for (int px = t.min_x; px <= t.max_x; ++px) {
       const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
@@ -37,26 +35,40 @@ void rasterize(const TriangleSetup& t, const simd::DrawParams& params, const Fra
 
 }  // namespace
 
-void renderReference(const Scene& scene, const Frame& frame, const std::vector<Draw>& draws,
-                     const RenderOptions& options, const FramebufferView& fb, RenderStats* stats) {
-  std::vector<float> depth(size_t(fb.width) * fb.height, 1.0f);
+void renderReference(ReferenceScratch& scratch, const Scene& scene, const Frame& frame,
+                     const std::vector<Draw>& draws, const RenderOptions& options,
+                     const FramebufferView& fb, RenderStats* stats) {
+  Scratch<float>& depth = scratch.depth;
+  depth.assign(size_t(fb.width) * fb.height, 1.0f);
   for (int y = 0; y < fb.height; ++y)
     for (int x = 0; x < fb.width; ++x) storePixel(fb, x, y, 0xFF000000u);
 
-  static thread_local std::vector<ClipVertex> verts;  // reused: allocation is not the algorithm
+  SetupCounts counts;
+  Stopwatch clock;
   for (const Draw& draw : draws) {
     simd::TextureView view{};
     if (draw.texture >= 0) view = textureView(frame, scene, draw);
     const simd::DrawParams params = drawParams(frame, draw, draw.texture >= 0 ? &view : nullptr);
-    TriangleSetup setup;
-    forEachSetupTriangle(frame, draw, &verts, stats, [&]() -> TriangleSetup& { return setup; },
-                         [&](const TriangleSetup& setup) {
-      rasterize(setup, params, fb, depth, options.coverage_count, stats);
-    });
+    const size_t vertex_count = draw.prim->positions.size();
+    scratch.verts.resize(vertex_count);
+    clock.lap();
+    transformVertices(frame, draw, 0, vertex_count, scratch.verts.data());
+    stats->stages.geometry_ms += clock.lap();
+    const size_t triangle_count = draw.prim->indices.size() / 3;
+    for (size_t t = 0; t < triangle_count; ++t) {  // one triangle at a time, in order
+      TriangleSetup setups[kMaxSetupsPerTriangle];
+      size_t n = 0;
+      setupTriangles(frame, draw, scratch.verts.data(), t, t + 1, setups, kMaxSetupsPerTriangle, &n, &counts);
+      for (size_t k = 0; k < n; ++k) rasterize(setups[k], params, fb, depth, options.coverage_count, stats);
+    }
+    stats->stages.raster_ms += clock.lap();  // setup and raster interleave per triangle
   }
+  counts.addTo(stats);
+  clock.lap();
   if (fb.depth)
     for (int y = 0; y < fb.height; ++y)
       for (int x = 0; x < fb.width; ++x) depthRow(fb, y)[x] = depth[size_t(y) * fb.width + x];
+  stats->stages.resolve_ms += clock.lap();
 }
 
 }  // namespace tessera::pipeline

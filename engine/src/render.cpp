@@ -5,6 +5,7 @@
 
 #include <hwy/targets.h>
 
+#include "context.h"
 #include "pipeline.h"
 
 namespace tessera {
@@ -80,7 +81,40 @@ std::vector<Isa> availableIsas() {
 
 Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
               const FramebufferView& fb, RenderStats* stats) {
+  // One context per calling thread: concurrent calls never share scratch memory.
+  static thread_local pipeline::RenderContext context;
+  return context.render(scene, camera, options, fb, stats);
+}
+
+namespace pipeline {
+
+struct ContextMemory {
+  explicit ContextMemory(const Allocator& a) : allocator(a), reference(&allocator) {}
+  Allocator allocator;  // the scratch vectors point at this copy
+  Frame frame;
+  std::vector<Draw> draws;
+  ReferenceScratch reference;
+  FastArenaPtr fast;  // made on the first fast frame
+};
+
+RenderContext::RenderContext(const Allocator& allocator)
+    : memory_(std::make_unique<ContextMemory>(allocator)) {}
+RenderContext::~RenderContext() = default;
+
+size_t RenderContext::memoryBytes() const {
+  return memory_->reference.bytes() + (memory_->fast ? fastArenaBytes(*memory_->fast) : 0);
+}
+
+void RenderContext::release() {
+  const Allocator allocator = memory_->allocator;
+  memory_.reset();
+  memory_ = std::make_unique<ContextMemory>(allocator);
+}
+
+Status RenderContext::render(const Scene& scene, const Camera& camera, const RenderOptions& options,
+                             const FramebufferView& fb, RenderStats* stats) {
   try {
+    Stopwatch clock;
     const auto start = std::chrono::steady_clock::now();
     const int ts = options.tile_size;
     if (ts < 8 || ts > 256 || (ts & (ts - 1)))
@@ -92,18 +126,20 @@ Status render(const Scene& scene, const Camera& camera, const RenderOptions& opt
       Status s = chooseKernels(options.isa, &kernels);
       if (!s.ok()) return s;
     }
-    pipeline::Frame frame;
-    std::vector<pipeline::Draw> draws;
-    Status s = pipeline::prepareFrame(scene, camera, options, fb, &frame, &draws);
+    ContextMemory& m = *memory_;
+    Status s = prepareFrame(scene, camera, options, fb, &m.frame, &m.draws);
     if (!s.ok()) return s;
     RenderStats local;
     local.path = options.path;
+    local.stages.prepare_ms = clock.lap();
     if (kernels) {
       local.isa = isaOfTarget(kernels->target);
-      pipeline::renderFast(scene, frame, draws, options, fb, *kernels, &local);
+      if (!m.fast) m.fast = makeFastArena(&m.allocator);
+      renderFast(*m.fast, scene, m.frame, m.draws, options, fb, *kernels, &local);
     } else {
-      pipeline::renderReference(scene, frame, draws, options, fb, &local);
+      renderReference(m.reference, scene, m.frame, m.draws, options, fb, &local);
     }
+    local.memory_bytes = memoryBytes();
     local.milliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (stats) *stats = local;
@@ -115,4 +151,5 @@ Status render(const Scene& scene, const Camera& camera, const RenderOptions& opt
   }
 }
 
+}  // namespace pipeline
 }  // namespace tessera

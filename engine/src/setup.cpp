@@ -111,4 +111,46 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
   return true;
 }
 
+size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
+                      size_t first, size_t last, TriangleSetup* out, size_t capacity,
+                      size_t* count, SetupCounts* counts) {
+  const uint32_t mask = varyingMask(frame, draw);
+  const uint32_t* idx = draw.prim->indices.data();
+  size_t n = 0;
+  size_t t = first;
+  for (; t < last && n + kMaxSetupsPerTriangle <= capacity; ++t) {
+    ++counts->in;
+    const ClipVertex* tri[3] = {&verts[idx[3 * t]], &verts[idx[3 * t + 1]], &verts[idx[3 * t + 2]]};
+    ClipVertex poly[kMaxClipVertices];
+    bool clipped = false;
+    const int corners = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
+    if (clipped) ++counts->clipped;
+    const size_t before = n;
+    float flat[2][6];  // flat lighting (D, S) of this face, front and back side
+    bool flat_done[2] = {false, false};
+    for (int k = 1; k + 1 < corners; ++k) {  // the clipped polygon as a fan
+      bool culled = false;
+      const ClipVertex& a = clipped ? poly[0] : *tri[0];
+      const ClipVertex& b = clipped ? poly[k] : *tri[1];
+      const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
+      TriangleSetup& setup = out[n];
+      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, &culled)) continue;
+      if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
+        const int side = setup.back_facing ? 1 : 0;
+        if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
+        flat_done[side] = true;
+        for (int i = 0; i < 3; ++i) {
+          setup.flat_d[i] = flat[side][i];
+          setup.flat_s[i] = flat[side][3 + i];
+        }
+      }
+      ++n;
+    }
+    counts->drawn += n - before;
+    if (n == before) ++counts->culled;
+  }
+  *count = n;
+  return t;
+}
+
 }  // namespace tessera::pipeline

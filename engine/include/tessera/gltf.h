@@ -28,7 +28,7 @@ struct GltfLoadOptions {
 // Loads `path` into *out (replacing its contents). Warnings (skipped primitives, ignored
 // features) are appended to *warnings when non-null. On error *out is left empty and the
 // message names the file and what is wrong. Never throws.
-Status loadGltf(const std::string& path, const GltfLoadOptions& options, Scene* out,
+TESSERA_API Status loadGltf(const std::string& path, const GltfLoadOptions& options, Scene* out,
                 std::vector<std::string>* warnings = nullptr);
 
 }  // namespace tessera

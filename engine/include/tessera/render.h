@@ -48,16 +48,27 @@ enum class Isa : uint8_t { kBest, kAvx3Dl, kAvx3, kAvx2, kSse4, kSsse3, kScalar,
 
 // The command-line names: "best", "avx3_dl", "avx3", "avx2", "sse4", "ssse3", "scalar",
 // "emu128". parseIsa returns false for anything else.
-const char* isaName(Isa isa);
-bool parseIsa(const char* name, Isa* out);
+TESSERA_API const char* isaName(Isa isa);
+TESSERA_API bool parseIsa(const char* name, Isa* out);
 // The instruction sets this build has and this CPU runs, best first (never kBest).
-std::vector<Isa> availableIsas();
+TESSERA_API std::vector<Isa> availableIsas();
 
 struct PhongParams {
   float ka = 0.1f;
   float kd = 0.8f;
   float ks = 0.5f;
   float shininess = 32.0f;
+};
+
+// Where a renderer's scratch memory (tiles, triangle records, bins, transformed vertices)
+// comes from. Null functions mean operator new / delete. `allocate` returns null when it
+// cannot (the frame then fails with "out of memory"); each block is returned to
+// `deallocate` with the size and alignment it was allocated with. Both may be called from
+// any thread that renders with the allocator, never concurrently for one renderer.
+struct Allocator {
+  void* (*allocate)(void* user, size_t bytes, size_t alignment) = nullptr;
+  void (*deallocate)(void* user, void* ptr, size_t bytes, size_t alignment) = nullptr;
+  void* user = nullptr;
 };
 
 struct RenderOptions {
@@ -102,10 +113,21 @@ struct RenderStats {
   uint64_t triangles_clipped = 0;  // crossing the near/far plane or the guard band
   uint64_t triangles_drawn = 0;    // after clipping (one input may become several)
   uint64_t pixels_shaded = 0;      // fragments that passed the depth test (and alpha test)
-  double milliseconds = 0.0;
+  uint64_t tiles_touched = 0;      // fast path: tiles at least one triangle reached
+  double milliseconds = 0.0;       // the whole call, wall clock
+  // Wall-clock time per stage (they add up to about `milliseconds`; the reference path
+  // interleaves setup and raster per triangle and reports them together as raster_ms).
+  struct Stages {
+    double prepare_ms = 0.0;   // validation, draw list, texture views
+    double geometry_ms = 0.0;  // vertex transform and per-vertex lighting
+    double setup_ms = 0.0;     // clipping, triangle setup, culling, binning
+    double raster_ms = 0.0;    // tiles: rasterization, depth test, shading
+    double resolve_ms = 0.0;   // tiles -> the caller's framebuffer
+  } stages;
+  size_t memory_bytes = 0;         // scratch memory held for this path after the frame
   RenderPath path = RenderPath::kReference;
   Isa isa = Isa::kBest;            // the instruction set that ran (fast path)
-  int threads = 1;                 // threads that rasterized
+  int threads = 1;                 // threads that ran the frame
 };
 
 // Clears and draws the scene seen by `camera` into `fb`. Aspect ratio = width / height.
@@ -116,10 +138,10 @@ struct RenderStats {
 // thread and are reused by the next call, so steady rendering does not allocate them again.
 // Thread safety: render() may run concurrently from several threads on the same const Scene
 // (each thread has its own arena); the framebuffers must differ.
-Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
+TESSERA_API Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,
               const FramebufferView& fb, RenderStats* stats = nullptr);
 
 // Writes an RGBA8 framebuffer view as an 8-bit RGBA PNG. Returns an error naming the path.
-Status writePng(const char* path, const FramebufferView& fb);
+TESSERA_API Status writePng(const char* path, const FramebufferView& fb);
 
 }  // namespace tessera

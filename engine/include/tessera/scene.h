@@ -13,6 +13,8 @@
 
 #include <glm/glm.hpp>
 
+#include "tessera/export.h"
+
 namespace tessera {
 
 // Outcome of a call that can fail on bad input: ok, or a message naming the cause.
@@ -59,7 +61,7 @@ struct Texture {
 // Builds a Texture from width*height RGBA8 pixels (copied), with its whole mip chain.
 // average_in_linear_light: average sRGB texels in linear light (ignored when !srgb).
 // Returns an error for empty or oversized (> 32768) images or a short pixel array.
-Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
+TESSERA_API Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
                    bool average_in_linear_light, std::string name, Texture* out);
 
 struct TextureRef {
@@ -137,27 +139,27 @@ struct Scene {
 };
 
 // World-space bounding box of every drawn vertex; false when the scene draws nothing.
-bool sceneBounds(const Scene& scene, glm::vec3* lo, glm::vec3* hi);
+TESSERA_API bool sceneBounds(const Scene& scene, glm::vec3* lo, glm::vec3* hi);
 
 // The auto camera of the llvmpipe peer (shared/peer/README.md): bounding sphere of the drawn
 // vertices fitted to the vertical fov, looking down -z from +z; near = dist/100, far = dist*10.
-Camera frameScene(const Scene& scene, float fovy_degrees = 45.0f);
+TESSERA_API Camera frameScene(const Scene& scene, float fovy_degrees = 45.0f);
 
 // Vertex normals for a primitive that has none: per vertex, the normalised area-weighted sum
 // of the incident face normals — but only of faces within crease_degrees of each other, so
 // vertices on a hard edge are split (one copy per smooth group). 180 = fully smooth.
 // Attributes of split vertices are copied. Degenerate faces contribute nothing.
-void generateNormals(Primitive& prim, float crease_degrees = 60.0f);
+TESSERA_API void generateNormals(Primitive& prim, float crease_degrees = 60.0f);
 
 // Built-in scenes (made in code, no files needed).
 // The default demo: textured and untextured objects on a ground plane, two lights, hard and
 // smooth edges — the course's local illumination pipeline at a glance. *camera (optional)
 // receives the view it was composed for.
-Scene makeDemoScene(Camera* camera = nullptr);
+TESSERA_API Scene makeDemoScene(Camera* camera = nullptr);
 // The llvmpipe peer's procedural scenes, vertex for vertex: UV sphere of N x N segments
 // (N >= 3) and N x N quad grid (N >= 1), both with the 1024x512 checkerboard texture, whose
 // mips are averaged in linear light when srgb_mips (match RenderOptions::srgb).
-Scene makePeerSphere(int n, bool srgb_mips = true);
-Scene makePeerGrid(int n, bool srgb_mips = true);
+TESSERA_API Scene makePeerSphere(int n, bool srgb_mips = true);
+TESSERA_API Scene makePeerGrid(int n, bool srgb_mips = true);
 
 }  // namespace tessera
