@@ -35,3 +35,17 @@ tessera_add_test(simd_kernel_test simd_kernel_test.cpp)
 tessera_add_test(fast_path_test fast_path_test.cpp)
 tessera_add_long_test(fast_path_long_test fast_path_test.cpp)
 target_compile_definitions(fast_path_long_test PRIVATE TESSERA_FAST_PATH_LONG=1)
+
+# tessera-viewer's first frames against tessera-render, under a virtual X server. Needs SDL2
+# (the viewer is built only with it), xvfb-run and xauth: `tools/install-deps.sh viewer`.
+find_program(TESSERA_XVFB_RUN xvfb-run)
+find_program(TESSERA_XAUTH xauth)
+if(TARGET tessera-viewer AND TARGET tessera-render AND TESSERA_XVFB_RUN AND TESSERA_XAUTH)
+  add_test(NAME viewer_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh
+           $<TARGET_FILE:tessera-viewer> $<TARGET_FILE:tessera-render> ${TESSERA_SHARED_DIR})
+else()
+  set(_tessera_viewer_skip "viewer_test skipped: needs tessera-viewer (SDL2), xvfb-run and xauth (tools/install-deps.sh viewer)")
+  message(STATUS "${_tessera_viewer_skip}")
+  add_test(NAME viewer_test COMMAND sh -c "echo '${_tessera_viewer_skip}'; exit 77")
+  set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages tessera needs to build, test and benchmark. Usage:
-#   tools/install-deps.sh [clang] [peer]
+#   tools/install-deps.sh [clang] [peer] [viewer]
 # Idempotent:
 # when everything is present it only checks (no apt-get update). Run as root (or with sudo).
 set -euo pipefail
 packages=(g++ cmake make pkg-config
           libhwy-dev libglm-dev libtbb-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
-          libbenchmark-dev libgtest-dev)
-# Extras: `clang` for CI's second compiler, `peer` for the llvmpipe comparisons.
+          libbenchmark-dev libgtest-dev
+          python3)  # tests: cli_test checks --stats JSON with python3's json module
+# Extras: `clang` for CI's second compiler, `peer` for the llvmpipe comparisons, `viewer` for
+# tessera-viewer (SDL2) and its headless check (tools/ci-viewer.sh: Xvfb).
 for extra in "$@"; do
   case "$extra" in
     clang) packages+=(clang) ;;
     peer) packages+=(python3 libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri) ;;
-    *) echo "install-deps: unknown extra '$extra' (clang, peer)" >&2; exit 2 ;;
+    viewer) packages+=(libsdl2-dev xvfb xauth) ;;
+    *) echo "install-deps: unknown extra '$extra' (clang, peer, viewer)" >&2; exit 2 ;;
   esac
 done
 missing=()

@@ -1,14 +1,23 @@
 // tessera-render: renders a glTF 2.0 file, a procedural scene of the llvmpipe peer, or the
 // built-in demo scene to a PNG. Flags and defaults follow shared/peer's conventions so that
-// the same command line renders the same view in both renderers.
+// the same command line renders the same view in both renderers. Beyond one image: a
+// turntable (a numbered PNG sequence orbiting the scene) and batch jobs (one render per line
+// of a file, scenes loaded once).
 //
 // Exit status: 0 success, 1 runtime error (message on stderr), 2 usage error.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +27,7 @@
 namespace {
 
 const char* kUsage = R"(usage: tessera-render [SCENE.gltf|SCENE.glb | --sphere N | --grid N] [-o OUT.png] [options]
+       tessera-render [default options] --jobs FILE
 
 With no scene, renders the built-in demo scene.
   -o, --out FILE.png       write the image (RGBA8 PNG, row 0 at the top)
@@ -46,15 +56,36 @@ With no scene, renders the built-in demo scene.
   --sphere N | --grid N    the llvmpipe peer's procedural scenes
   --depth-out FILE         raw little-endian float32 depth, row-major, top row first
   --frames K               time K frames after 2 warm-up frames, print one JSON line
+  --stats                  print the frame's RenderStats as JSON: a "stats" object in the
+                           --frames line, else one JSON line per render ("frame" and
+                           "line" keys in turntables and jobs)
+  --turntable N            N frames (1..100000) orbiting the target around the up axis at
+                           the camera's distance and elevation, frame k at 360*k/N degrees
+                           (frame 0 = the plain render); -o OUT.png writes OUT_0000.png,
+                           OUT_0001.png, ... (the number goes before the extension, 4 digits
+                           or more; --depth-out likewise); the default light at the eye
+                           follows the camera, --light lights stay put
+  --jobs FILE              batch: one render per line, SCENE [options] -o OUT.png, with the
+                           options above; # starts a comment, blank lines are skipped, quote
+                           paths with spaces ('...' or "..."); FILE - reads stdin. Options
+                           before --jobs are every line's defaults (a line's own win;
+                           --light adds up). A scene several lines use is loaded once. A bad
+                           line prints FILE:LINE: message and the run goes on; exit 1 if any
+                           line failed
   --help                   this text
+--turntable and --jobs draw a progress bar on stderr when it is a terminal.
 )";
 
 struct UsageError {
   std::string message;
 };
+// A failure while rendering (unreadable scene, unwritable output): exit status 1.
+struct RunError {
+  std::string message;
+};
 
 struct Options {
-  std::string scene_path, out, depth_out;
+  std::string scene_path, out, depth_out, jobs;
   int sphere = 0, grid = 0;
   int width = 1920, height = 1080;
   bool has_eye = false, has_target = false, has_near = false, has_far = false;
@@ -65,6 +96,9 @@ struct Options {
   glm::vec3 attenuation{1, 0, 0};
   float crease = 60.0f;
   int frames = 0;
+  int turntable = 0;
+  bool stats = false;
+  bool help = false;
   tessera::RenderOptions render;
 };
 
@@ -129,19 +163,34 @@ T parseChoice(const char* s, const char* flag, std::initializer_list<std::pair<c
   throw UsageError{std::string(flag) + ": expected " + names + ", got " + s};
 }
 
-Options parseArgs(int argc, char** argv) {
+// Parses `args` on top of *o, so that a jobs line starts from the command line's defaults.
+// A scene source (file, --sphere, --grid) given here replaces the defaults' one.
+void parseArgs(const std::vector<std::string>& args, bool job_line, Options* out) {
   using namespace tessera;
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
+  Options& o = *out;
+  int sources = 0, files = 0;
+  auto source = [&](bool file) {
+    ++sources;
+    files += file;
+    if (files > 1) throw UsageError{"more than one scene file given"};
+    if (sources > 1) throw UsageError{"give at most one of SCENE, --sphere, --grid"};
+    o.scene_path.clear();
+    o.sphere = o.grid = 0;
+  };
+  for (size_t i = 0; i < args.size(); ++i) {
+    const char* a = args[i].c_str();
+    if (!o.jobs.empty() && !job_line)
+      throw UsageError{std::string("--jobs FILE must come last (options before it are every line's defaults), got ") + a};
     auto value = [&]() -> const char* {
-      if (i + 1 >= argc) throw UsageError{std::string(a) + " needs a value"};
-      return argv[++i];
+      if (i + 1 >= args.size()) throw UsageError{std::string(a) + " needs a value"};
+      return args[++i].c_str();
     };
     if (!std::strcmp(a, "--help") || !std::strcmp(a, "-h")) {
-      std::fputs(kUsage, stdout);
-      std::printf("\ninstruction sets available here: %s\n", availableIsaList().c_str());
-      std::exit(0);
+      if (job_line) throw UsageError{std::string(a) + " is not a render option"};
+      o.help = true;
+    } else if (!std::strcmp(a, "--jobs")) {
+      if (job_line) throw UsageError{"--jobs inside a jobs file"};
+      o.jobs = value();
     } else if (!std::strcmp(a, "-o") || !std::strcmp(a, "--out")) o.out = value();
     else if (!std::strcmp(a, "--width")) o.width = parseInt(value(), a, 1, 16384);
     else if (!std::strcmp(a, "--height")) o.height = parseInt(value(), a, 1, 16384);
@@ -197,20 +246,34 @@ Options parseArgs(int argc, char** argv) {
       if (o.render.tile_size & (o.render.tile_size - 1)) throw UsageError{"--tile: expected a power of two in 8..256"};
     } else if (!std::strcmp(a, "--threads")) {
       o.render.threads = parseInt(value(), a, 0, 1024);
-    } else if (!std::strcmp(a, "--sphere")) o.sphere = parseInt(value(), a, 3, 8192);
-    else if (!std::strcmp(a, "--grid")) o.grid = parseInt(value(), a, 1, 8192);
-    else if (!std::strcmp(a, "--depth-out")) o.depth_out = value();
+    } else if (!std::strcmp(a, "--sphere")) {
+      const int n = parseInt(value(), a, 3, 8192);
+      source(false);
+      o.sphere = n;
+    } else if (!std::strcmp(a, "--grid")) {
+      const int n = parseInt(value(), a, 1, 8192);
+      source(false);
+      o.grid = n;
+    } else if (!std::strcmp(a, "--depth-out")) o.depth_out = value();
     else if (!std::strcmp(a, "--frames")) o.frames = parseInt(value(), a, 1, 100000);
-    else if (a[0] == '-') throw UsageError{std::string("unknown option ") + a};
-    else if (!o.scene_path.empty()) throw UsageError{"more than one scene file given"};
-    else o.scene_path = a;
+    else if (!std::strcmp(a, "--turntable")) o.turntable = parseInt(value(), a, 1, 100000);
+    else if (!std::strcmp(a, "--stats")) o.stats = true;
+    else if (a[0] == '-' && a[1]) throw UsageError{std::string("unknown option ") + a};
+    else {
+      source(true);
+      o.scene_path = a;
+    }
   }
-  if ((!o.scene_path.empty()) + (o.sphere > 0) + (o.grid > 0) > 1)
-    throw UsageError{"give at most one of SCENE, --sphere, --grid"};
-  if (o.out.empty() && o.frames == 0 && o.depth_out.empty())
-    throw UsageError{"nothing to do: give -o OUT.png, --depth-out or --frames"};
+}
+
+// What one render (a plain image or a turntable) needs before it can start.
+void validate(const Options& o) {
+  if (o.turntable && o.frames) throw UsageError{"--turntable and --frames: give one of them"};
+  if (o.turntable && o.out.empty() && o.depth_out.empty())
+    throw UsageError{"--turntable needs -o OUT.png (frames go to OUT_0000.png, OUT_0001.png, ...)"};
+  if (o.out.empty() && o.frames == 0 && o.depth_out.empty() && !o.stats)
+    throw UsageError{"nothing to do: give -o OUT.png, --depth-out, --frames or --stats"};
   if (!(o.fovy > 0 && o.fovy < 180)) throw UsageError{"--fovy must be in (0, 180)"};
-  return o;
 }
 
 std::string jsonVec(const glm::vec3& v) {
@@ -219,42 +282,109 @@ std::string jsonVec(const glm::vec3& v) {
   return b;
 }
 
-int run(const Options& o) {
+// Every RenderStats field, as the value of a "stats" key.
+std::string statsJson(const tessera::RenderStats& s) {
+  const bool fast = s.path == tessera::RenderPath::kFast;
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "{\"triangles_in\":%llu,\"triangles_culled\":%llu,\"triangles_clipped\":%llu,"
+                "\"triangles_drawn\":%llu,\"pixels_shaded\":%llu,\"tiles_touched\":%llu,"
+                "\"milliseconds\":%.3f,\"stages\":{\"prepare_ms\":%.3f,\"geometry_ms\":%.3f,"
+                "\"setup_ms\":%.3f,\"raster_ms\":%.3f,\"resolve_ms\":%.3f},\"memory_bytes\":%zu,"
+                "\"threads\":%d,\"path\":\"%s\",\"isa\":\"%s\"}",
+                (unsigned long long)s.triangles_in, (unsigned long long)s.triangles_culled,
+                (unsigned long long)s.triangles_clipped, (unsigned long long)s.triangles_drawn,
+                (unsigned long long)s.pixels_shaded, (unsigned long long)s.tiles_touched, s.milliseconds,
+                s.stages.prepare_ms, s.stages.geometry_ms, s.stages.setup_ms, s.stages.raster_ms,
+                s.stages.resolve_ms, s.memory_bytes, s.threads, fast ? "fast" : "reference",
+                fast ? tessera::isaName(s.isa) : "none");
+  return b;
+}
+
+// "out.png", frame 7 of 100 -> "out_0007.png": the number goes before the extension of the
+// file name (if any), zero-padded to 4 digits or to the digits of N-1 when wider, so the
+// names sort in frame order.
+std::string numberedPath(const std::string& path, int k, int n) {
+  const size_t slash = path.find_last_of('/');
+  const size_t base = slash == std::string::npos ? 0 : slash + 1;
+  size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || dot <= base) dot = path.size();
+  const size_t digits = std::max<size_t>(4, std::to_string(n - 1).size());
+  std::string num = std::to_string(k);
+  num.insert(0, digits - std::min(digits, num.size()), '0');
+  return path.substr(0, dot) + "_" + num + path.substr(dot);
+}
+
+// The camera turned by `degrees` around the up axis through the target: same distance, same
+// elevation. 0 degrees returns the camera unchanged, so frame 0 is the plain render exactly.
+tessera::Camera orbit(const tessera::Camera& c, double degrees) {
+  if (degrees == 0.0) return c;
+  const double rad = degrees * 3.14159265358979323846 / 180.0;
+  const glm::dvec3 k = glm::normalize(glm::dvec3(c.up));
+  const glm::dvec3 v = glm::dvec3(c.eye) - glm::dvec3(c.target);
+  // Rodrigues' rotation of v around the unit axis k.
+  const glm::dvec3 r = v * std::cos(rad) + glm::cross(k, v) * std::sin(rad) + k * glm::dot(k, v) * (1.0 - std::cos(rad));
+  tessera::Camera out = c;
+  out.eye = c.target + glm::vec3(r);
+  return out;
+}
+
+// A scene ready to render, as loaded (jobs share it between lines, so it is never modified
+// except for lights, which renderImages() swaps in and restores).
+struct LoadedScene {
+  tessera::Scene scene;
+  std::string name = "demo";
+  bool has_own_camera = false;  // the demo scene's composed view
+  tessera::Camera own_camera;
+  std::string error;            // load failure, reported to every line that uses it
+};
+
+// Scenes that load differently get different keys (crease angle and colour mode matter).
+std::string sceneKey(const Options& o) {
+  const std::string mode = o.render.srgb ? ":srgb" : ":linear";
+  if (!o.scene_path.empty()) return "file:" + o.scene_path + mode + ":crease " + std::to_string(o.crease);
+  if (o.sphere) return "sphere:" + std::to_string(o.sphere) + mode;
+  if (o.grid) return "grid:" + std::to_string(o.grid) + mode;
+  return "demo";
+}
+
+// Loads the scene `o` names; warnings go to stderr after `where` ("tessera-render" or FILE:LINE).
+std::unique_ptr<LoadedScene> loadScene(const Options& o, const std::string& where) {
   using namespace tessera;
-  Scene scene;
-  Camera camera;
-  bool has_scene_camera = false;
-  std::string scene_name = "demo";
+  auto ls = std::make_unique<LoadedScene>();
   if (!o.scene_path.empty()) {
     GltfLoadOptions lo;
     lo.crease_degrees = o.crease;
     lo.srgb = o.render.srgb;
     std::vector<std::string> warnings;
-    Status s = loadGltf(o.scene_path, lo, &scene, &warnings);
-    for (const std::string& w : warnings) std::fprintf(stderr, "tessera-render: warning: %s\n", w.c_str());
-    if (!s.ok()) {
-      std::fprintf(stderr, "tessera-render: %s\n", s.error.c_str());
-      return 1;
-    }
-    scene_name = o.scene_path;
+    Status s = loadGltf(o.scene_path, lo, &ls->scene, &warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "%s: warning: %s\n", where.c_str(), w.c_str());
+    ls->error = s.error;
+    ls->name = o.scene_path;
   } else if (o.sphere) {
-    scene = makePeerSphere(o.sphere, o.render.srgb);
-    scene_name = "sphere " + std::to_string(o.sphere);
+    ls->scene = makePeerSphere(o.sphere, o.render.srgb);
+    ls->name = "sphere " + std::to_string(o.sphere);
   } else if (o.grid) {
-    scene = makePeerGrid(o.grid, o.render.srgb);
-    scene_name = "grid " + std::to_string(o.grid);
+    ls->scene = makePeerGrid(o.grid, o.render.srgb);
+    ls->name = "grid " + std::to_string(o.grid);
   } else {
-    scene = makeDemoScene(&camera);
-    has_scene_camera = true;
+    ls->scene = makeDemoScene(&ls->own_camera);
+    ls->has_own_camera = true;
   }
+  return ls;
+}
 
-  // Camera: the peer's auto-framing unless given (the demo has its own composition).
+// The camera of the command line: the peer's auto-framing (frameScene) unless given; the
+// demo has its own composition.
+tessera::Camera makeCamera(const LoadedScene& ls, const Options& o) {
+  using namespace tessera;
+  Camera camera = ls.own_camera;
   glm::vec3 lo(0), hi(0);
-  if (!sceneBounds(scene, &lo, &hi) && !has_scene_camera) {
-    std::fprintf(stderr, "tessera-render: %s: the scene draws nothing\n", scene_name.c_str());
-    return 1;
-  }
-  if (!has_scene_camera || o.has_eye || o.has_target) {
+  if (!sceneBounds(ls.scene, &lo, &hi) && !ls.has_own_camera)
+    throw RunError{ls.name + ": the scene draws nothing"};
+  if (!o.has_eye && !o.has_target && !ls.has_own_camera) {
+    camera = frameScene(ls.scene, o.fovy);
+  } else if (o.has_eye || o.has_target) {
     const glm::vec3 centre = 0.5f * (lo + hi);
     float radius = 0.5f * glm::length(hi - lo);
     if (!(radius > 0)) radius = 1.0f;
@@ -263,7 +393,7 @@ int run(const Options& o) {
     if (o.has_eye) {
       camera.eye = o.eye;
       dist = glm::length(o.eye - camera.target);
-      if (!(dist > 0)) { std::fprintf(stderr, "tessera-render: --eye equals the target\n"); return 2; }
+      if (!(dist > 0)) throw UsageError{"--eye equals the target"};
     } else {
       dist = radius / std::sin(0.5f * glm::radians(o.fovy));
       camera.eye = camera.target + glm::vec3(0, 0, dist);
@@ -275,20 +405,85 @@ int run(const Options& o) {
   camera.fovy_degrees = o.fovy;
   if (o.has_near) camera.znear = o.znear;
   if (o.has_far) camera.zfar = o.zfar;
-  if (!(camera.znear > 0) || !(camera.zfar > camera.znear)) {
-    std::fprintf(stderr, "tessera-render: need 0 < near < far\n");
-    return 2;
+  if (!(camera.znear > 0) || !(camera.zfar > camera.znear)) throw UsageError{"need 0 < near < far"};
+  return camera;
+}
+
+// A progress bar on stderr, drawn only when stderr is a terminal (logs and pipes stay clean).
+class Progress {
+ public:
+  Progress(int total, const char* what) : total_(total), what_(what), on_(total > 0 && isatty(STDERR_FILENO)) {}
+  ~Progress() {
+    if (on_ && drawn_) std::fputc('\n', stderr);
+  }
+  void step(const std::string& label) {
+    ++done_;
+    label_ = label;
+    draw();
+  }
+  // Prints a message on a line of its own, then redraws the bar below it.
+  void message(const std::string& text) {
+    if (on_ && drawn_) std::fputs("\r\033[K", stderr);
+    std::fprintf(stderr, "%s\n", text.c_str());
+    if (on_ && drawn_) draw();
   }
 
-  // Lights: the command line replaces the scene's; files without lights get one at the eye.
-  if (!o.lights.empty()) scene.lights = o.lights;
-  else if (scene.lights.empty()) {
+ private:
+  void draw() {
+    if (!on_) return;
+    const int width = 30, filled = int(int64_t(width) * done_ / total_);
+    std::string bar(size_t(filled), '#');
+    bar.resize(size_t(width), '.');
+    std::string label = label_.size() > 40 ? "..." + label_.substr(label_.size() - 37) : label_;
+    std::fprintf(stderr, "\r\033[K[%s] %d/%d %s %s", bar.c_str(), done_, total_, what_, label.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  int total_, done_ = 0;
+  const char* what_;
+  bool on_, drawn_ = false;
+  std::string label_;
+};
+
+// Puts the lights of one render into a shared scene and restores the scene's own afterwards.
+class LightsSwap {
+ public:
+  LightsSwap(tessera::Scene& scene, std::vector<tessera::Light> lights) : scene_(scene), saved_(std::move(scene.lights)) {
+    scene_.lights = std::move(lights);
+  }
+  ~LightsSwap() { scene_.lights = std::move(saved_); }
+
+ private:
+  tessera::Scene& scene_;
+  std::vector<tessera::Light> saved_;
+};
+
+void writeDepth(const std::string& path, const std::vector<float>& depth) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  bool ok = f && std::fwrite(depth.data(), sizeof(float), depth.size(), f) == depth.size();
+  if (f) ok = (std::fclose(f) == 0) && ok;
+  if (!ok) throw RunError{"cannot write '" + path + "'"};
+}
+
+// Renders what `o` (validated) asks of the loaded scene: one image (timed with --frames) or a turntable.
+// JSON lines go to stdout, each starting with `json_prefix` (e.g. "\"line\":3,").
+void renderImages(const Options& o, LoadedScene& ls, const std::string& json_prefix, Progress* progress) {
+  using namespace tessera;
+  if (!ls.error.empty()) throw RunError{ls.error};
+  const Camera camera = makeCamera(ls, o);
+
+  // Lights: the command line replaces the scene's; files without lights get one at the eye,
+  // which a turntable carries along (a headlight).
+  std::vector<Light> lights = o.lights.empty() ? ls.scene.lights : o.lights;
+  const bool headlight = lights.empty();
+  if (headlight) {
     Light l;
     l.position = camera.eye;
-    scene.lights.push_back(l);
+    lights.push_back(l);
   }
   if (o.has_attenuation)
-    for (Light& l : scene.lights) l.attenuation = o.attenuation;
+    for (Light& l : lights) l.attenuation = o.attenuation;
+  LightsSwap swap(ls.scene, lights);
 
   std::vector<uint8_t> color(size_t(o.width) * o.height * 4);
   std::vector<float> depth(o.depth_out.empty() ? 0 : size_t(o.width) * o.height);
@@ -300,29 +495,47 @@ int run(const Options& o) {
   fb.depth = depth.empty() ? nullptr : depth.data();
   fb.depth_row_stride = fb.row_stride;
 
+  auto draw = [&](const Camera& cam, RenderStats* stats) {
+    if (headlight) ls.scene.lights[0].position = cam.eye;
+    Status s = render(ls.scene, cam, o.render, fb, stats);
+    if (!s.ok()) throw RunError{s.error};
+  };
+  auto save = [&](const std::string& png, const std::string& raw) {
+    if (!png.empty()) {
+      Status s = writePng(png.c_str(), fb);
+      if (!s.ok()) throw RunError{s.error};
+    }
+    if (!raw.empty()) writeDepth(raw, depth);
+  };
+  auto statsLine = [&](const std::string& extra, const RenderStats& stats) {
+    std::printf("{%s%s\"scene\":%s,\"width\":%d,\"height\":%d,\"stats\":%s}\n", json_prefix.c_str(), extra.c_str(),
+                jsonString(ls.name).c_str(), o.width, o.height, statsJson(stats).c_str());
+    std::fflush(stdout);
+  };
+
   RenderStats stats;
+  if (o.turntable) {
+    for (int k = 0; k < o.turntable; ++k) {
+      const std::string png = o.out.empty() ? "" : numberedPath(o.out, k, o.turntable);
+      const std::string raw = o.depth_out.empty() ? "" : numberedPath(o.depth_out, k, o.turntable);
+      draw(orbit(camera, 360.0 * k / o.turntable), &stats);
+      save(png, raw);
+      if (o.stats)
+        statsLine("\"frame\":" + std::to_string(k) + ",\"out\":" + jsonString(png.empty() ? raw : png) + ",", stats);
+      if (progress) progress->step(png.empty() ? raw : png);
+    }
+    return;
+  }
+
   const int warmup = o.frames ? 2 : 0;
   std::vector<double> ms;
   for (int f = 0; f < warmup + std::max(1, o.frames); ++f) {
     const auto t0 = std::chrono::steady_clock::now();
-    Status s = render(scene, camera, o.render, fb, &stats);
+    draw(camera, &stats);
     const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!s.ok()) {
-      std::fprintf(stderr, "tessera-render: %s\n", s.error.c_str());
-      return 1;
-    }
     if (f >= warmup) ms.push_back(t);
   }
-  if (!o.out.empty()) {
-    Status s = writePng(o.out.c_str(), fb);
-    if (!s.ok()) { std::fprintf(stderr, "tessera-render: %s\n", s.error.c_str()); return 1; }
-  }
-  if (!o.depth_out.empty()) {
-    FILE* f = std::fopen(o.depth_out.c_str(), "wb");
-    const bool ok = f && std::fwrite(depth.data(), sizeof(float), depth.size(), f) == depth.size();
-    if (f) std::fclose(f);
-    if (!ok) { std::fprintf(stderr, "tessera-render: cannot write '%s'\n", o.depth_out.c_str()); return 1; }
-  }
+  save(o.out, o.depth_out);
   if (o.frames) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
@@ -330,18 +543,150 @@ int run(const Options& o) {
     const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
     const char* shading[] = {"flat", "gouraud", "phong"};
     const bool fast = stats.path == RenderPath::kFast;
-    std::printf("{\"renderer\":\"tessera\",\"path\":\"%s\",\"isa\":\"%s\",\"isa_available\":\"%s\","
+    std::printf("{%s\"renderer\":\"tessera\",\"path\":\"%s\",\"isa\":\"%s\",\"isa_available\":\"%s\","
                 "\"tile\":%d,\"threads\":%d,\"width\":%d,\"height\":%d,"
                 "\"triangles\":%llu,\"frames\":%d,\"ms_per_frame_median\":%.3f,\"ms_per_frame_min\":%.3f,"
                 "\"scene\":%s,\"shading\":\"%s\",\"srgb\":%s,\"pixels_shaded\":%llu,"
-                "\"camera\":{\"eye\":%s,\"target\":%s,\"up\":%s,\"fovy\":%g,\"near\":%.7g,\"far\":%.7g}}\n",
-                fast ? "fast" : "reference", fast ? isaName(stats.isa) : "none", availableIsaList().c_str(),
-                o.render.tile_size, stats.threads, o.width, o.height, (unsigned long long)stats.triangles_in, o.frames, median,
-                sorted[0], jsonString(scene_name).c_str(), shading[int(o.render.shading)],
-                o.render.srgb ? "true" : "false", (unsigned long long)stats.pixels_shaded,
-                jsonVec(camera.eye).c_str(), jsonVec(camera.target).c_str(), jsonVec(camera.up).c_str(),
-                camera.fovy_degrees, camera.znear, camera.zfar);
+                "\"camera\":{\"eye\":%s,\"target\":%s,\"up\":%s,\"fovy\":%g,\"near\":%.7g,\"far\":%.7g}%s%s}\n",
+                json_prefix.c_str(), fast ? "fast" : "reference", fast ? isaName(stats.isa) : "none",
+                availableIsaList().c_str(), o.render.tile_size, stats.threads, o.width, o.height,
+                (unsigned long long)stats.triangles_in, o.frames, median, sorted[0], jsonString(ls.name).c_str(),
+                shading[int(o.render.shading)], o.render.srgb ? "true" : "false",
+                (unsigned long long)stats.pixels_shaded, jsonVec(camera.eye).c_str(), jsonVec(camera.target).c_str(),
+                jsonVec(camera.up).c_str(), camera.fovy_degrees, camera.znear, camera.zfar,
+                o.stats ? ",\"stats\":" : "", o.stats ? statsJson(stats).c_str() : "");
+    std::fflush(stdout);
+  } else if (o.stats) {
+    statsLine(o.out.empty() ? "" : "\"out\":" + jsonString(o.out) + ",", stats);
   }
+}
+
+// Splits a jobs line into arguments like a shell without expansions: blanks separate,
+// '...' is literal, "..." and backslash escape, an unquoted # at a word's start ends the line.
+std::vector<std::string> splitLine(const std::string& line) {
+  std::vector<std::string> words;
+  std::string w;
+  bool in_word = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
+      if (in_word) words.push_back(w);
+      w.clear();
+      in_word = false;
+    } else if (c == '#' && !in_word) {
+      break;
+    } else if (c == '\'' || c == '"') {
+      const size_t close = line.find(c, i + 1);
+      if (c == '\'') {
+        if (close == std::string::npos) throw UsageError{"unterminated ' quote"};
+        w += line.substr(i + 1, close - i - 1);
+        i = close;
+      } else {
+        for (++i; i < line.size() && line[i] != '"'; ++i) {
+          if (line[i] == '\\' && i + 1 < line.size() && (line[i + 1] == '"' || line[i + 1] == '\\')) ++i;
+          w += line[i];
+        }
+        if (i >= line.size()) throw UsageError{"unterminated \" quote"};
+      }
+      in_word = true;
+    } else if (c == '\\' && i + 1 < line.size()) {
+      w += line[++i];
+      in_word = true;
+    } else {
+      w += c;
+      in_word = true;
+    }
+  }
+  if (in_word) words.push_back(w);
+  return words;
+}
+
+// Batch mode: every line of the jobs file is a render on top of `defaults`. Returns the exit
+// status: 0, or 1 when any line failed (each failure reported as FILE:LINE: message).
+int runJobs(const Options& defaults) {
+  if (!defaults.out.empty() || !defaults.depth_out.empty())
+    throw UsageError{"--jobs: give -o (and --depth-out) on each line, not before --jobs"};
+  if (defaults.turntable && defaults.frames) throw UsageError{"--turntable and --frames: give one of them"};
+  const bool from_stdin = defaults.jobs == "-";
+  const std::string file = from_stdin ? "<stdin>" : defaults.jobs;
+  std::ifstream in;
+  if (!from_stdin) {
+    in.open(defaults.jobs);
+    if (!in) throw RunError{"cannot read jobs file '" + defaults.jobs + "': " + std::strerror(errno)};
+  }
+  std::istream& src = from_stdin ? std::cin : in;
+
+  // Read and parse every line first: the progress bar needs the count, and a scene can be
+  // dropped from the cache after the last line that uses it.
+  struct Job {
+    int line;
+    Options options;
+    std::string error;  // usage error of this line
+  };
+  std::vector<Job> jobs;
+  std::string text;
+  for (int n = 1; std::getline(src, text); ++n) {
+    Job job{n, defaults, ""};
+    job.options.jobs.clear();
+    try {
+      const std::vector<std::string> words = splitLine(text);
+      if (words.empty()) continue;
+      parseArgs(words, true, &job.options);
+      validate(job.options);
+    } catch (const UsageError& e) {
+      job.error = e.message;
+    }
+    jobs.push_back(std::move(job));
+  }
+  if (src.bad()) throw RunError{"error reading jobs file '" + file + "'"};
+  std::map<std::string, int> uses;
+  for (const Job& j : jobs)
+    if (j.error.empty()) ++uses[sceneKey(j.options)];
+
+  std::map<std::string, std::unique_ptr<LoadedScene>> cache;
+  Progress progress(int(jobs.size()), "jobs");
+  int failed = 0;
+  for (const Job& j : jobs) {
+    const std::string where = file + ":" + std::to_string(j.line);
+    std::string error = j.error;
+    if (error.empty()) {
+      const std::string key = sceneKey(j.options);
+      std::unique_ptr<LoadedScene>& ls = cache[key];
+      try {
+        if (!ls) ls = loadScene(j.options, where);
+        renderImages(j.options, *ls, "\"line\":" + std::to_string(j.line) + ",", nullptr);
+      } catch (const UsageError& e) {
+        error = e.message;
+      } catch (const RunError& e) {
+        error = e.message;
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      if (--uses[key] == 0) cache.erase(key);
+    }
+    if (!error.empty()) {
+      ++failed;
+      progress.message(where + ": " + error);
+    }
+    progress.step(j.options.out);
+  }
+  if (failed) progress.message("tessera-render: " + std::to_string(failed) + " of " + std::to_string(jobs.size()) + " jobs failed");
+  return failed ? 1 : 0;
+}
+
+int run(int argc, char** argv) {
+  Options o;
+  parseArgs(std::vector<std::string>(argv + 1, argv + argc), false, &o);
+  if (o.help) {
+    std::fputs(kUsage, stdout);
+    std::printf("\ninstruction sets available here: %s\n", availableIsaList().c_str());
+    return 0;
+  }
+  if (!o.jobs.empty()) return runJobs(o);
+  validate(o);
+  std::unique_ptr<LoadedScene> ls = loadScene(o, "tessera-render");
+  Progress progress(o.turntable, "frames");
+  renderImages(o, *ls, "", &progress);
   return 0;
 }
 
@@ -349,10 +694,13 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   try {
-    return run(parseArgs(argc, argv));
+    return run(argc, argv);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "tessera-render: %s\n(try --help)\n", e.message.c_str());
     return 2;
+  } catch (const RunError& e) {
+    std::fprintf(stderr, "tessera-render: %s\n", e.message.c_str());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tessera-render: %s\n", e.what());
     return 1;
