@@ -1,26 +1,53 @@
-// Kernel and whole-frame benchmarks, per instruction set, against the scalar twins and the
-// reference renderer. Frames run on one thread except Frame/<scene>/fast/best/threads:N (every
-// hardware thread); labels name the path, the Highway target and the thread count that ran;
-// the context lists the CPU model and the instruction sets this build and CPU have.
+// Kernel and whole-frame benchmarks (Google Benchmark). Times are real (wall-clock) time;
+// frames report milliseconds per frame.
 //
-//   Kernel/<pow|log2|exp2>/<TARGET>   the array kernels of simd::Kernels, 4096 floats (L1)
-//   Kernel/<pow|log2|exp2>/twin       the scalar twins detPow / detLog2 / detExp2, same data
-//   Frame/<scene>/reference/scalar    the naive reference renderer, 1920x1080
-//   Frame/<scene>/fast/<isa>          the fast path forced to one instruction set, 1 thread
-//   Frame/<scene>/fast/best/threads:N the fast path on all N hardware threads
+//   Kernel/<pow|log2|exp2>/<TARGET>               the array kernels of simd::Kernels, 4096 floats (L1)
+//   Kernel/<pow|log2|exp2>/twin                   the scalar twins detPow / detLog2 / detExp2, same data
+//   Frame/<scene>/<W>x<H>/reference/scalar        the naive reference renderer, 1 thread
+//   Frame/<scene>/<W>x<H>/fast/<isa>              the fast path forced to one instruction set, 1 thread
+//   Frame/<scene>/<W>x<H>/fast/best/threads:<N>   the fast path, best instruction set, N threads
+// (Google Benchmark appends /real_time to every name.)
 //
-// Frame times are real (wall-clock) time per frame.
-// Frames use the llvmpipe peer's conventions: auto camera (frameScene), one white light at
-// the eye, phong, forced samplers (REPEAT + trilinear), no culling, linear colour. Scenes:
-// sphere64, sphere512, grid1000 (procedural) and the shared assets Duck, DamagedHelmet,
-// StanfordBunny, Buggy, Avocado, BoxTextured when present (else the benchmark reports an
-// error saying so). Scenes load once, on first use, so a filtered run loads only its own.
+// Scenes: sphere64, sphere512, grid1000 (procedural, the peer's) and the shared assets Duck,
+// DamagedHelmet, StanfordBunny, Buggy, Avocado, BoxTextured (a missing asset makes its
+// benchmarks report an error saying so). Sizes: 640x480, 1920x1080, 3840x2160. Threads: 1, 2,
+// 4, ... up to the hardware threads, and the hardware thread count. Two flags of our own,
+// removed before Google Benchmark parses the rest, change those lists:
+//   --frame_sizes=WxH[,WxH...]   --frame_threads=N[,N...]
 //
-//   build/bench/tessera-bench --benchmark_min_time=1
-//   build/bench/tessera-bench --benchmark_filter='Frame/Duck/'
+// Frames use the llvmpipe peer's conventions: auto camera (frameScene), one white light at the
+// eye, phong, forced samplers (REPEAT + trilinear), no culling, linear colour. A scene loads on
+// first use and the previous scene is dropped then, so a filtered run loads only its own and
+// the peak RSS counter is not the sum of every scene.
+//
+// Without --benchmark_filter only the default set runs (a few minutes): the kernels and, at
+// 1920x1080, the reference and fast/best on every thread count. --benchmark_filter=. runs
+// (or, with --benchmark_list_tests, lists) everything.
+//
+// Counters of the Frame benchmarks, per frame (averaged over the timed frames):
+//   triangles, pixels_shaded, tiles_touched   from tessera::RenderStats
+//   triangles/s, pixels/s                     triangles submitted and framebuffer pixels per second
+//   prepare_ms geometry_ms setup_ms raster_ms resolve_ms   RenderStats::stages
+//   engine_ms                                 RenderStats::milliseconds (render()'s own clock)
+//   memory_bytes                              scratch memory the renderer holds after the frame
+//   peak_rss_bytes                            getrusage ru_maxrss: the process's high-water mark
+//   threads                                   threads that ran the frame
+// Neither memory counter shrinks within a process (the calling thread's arena keeps its
+// largest size), so in a run of several scenes they show the largest case so far: for one
+// case's own numbers, filter to that case. The console prints small values with SI prefixes
+// (geometry_ms=2.1m is 0.0021 ms); the JSON output has plain numbers.
+//
+//   build/bench/tessera-bench                                      # the default set
+//   build/bench/tessera-bench --benchmark_filter='Frame/Duck/' --benchmark_min_time=1
+//   build/bench/tessera-bench --benchmark_filter='Frame/.*/fast/best/' --benchmark_repetitions=3
+//       --benchmark_out=frames.json --benchmark_out_format=json    (one line; JSON for tools/bench-report.py)
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -129,16 +156,31 @@ bool loadAsset(const char* relative, tessera::Scene* scene, std::string* why) {
   return s.ok();
 }
 
-// A scene built on first use and shared by every benchmark of it.
+// A scene built on first use. Only one is held at a time: benchmarks run scene by scene, and
+// keeping every scene (grid1000 and Buggy are hundreds of MB) would swamp the RSS counter.
 struct LazyScene {
   std::function<bool(tessera::Scene*, std::string*)> make;
-  int state = 0;  // 0 = not yet, 1 = ready, -1 = unavailable
+  int state = 0;  // 0 = not loaded, 1 = ready, -1 = unavailable (not retried)
   std::string why;
   tessera::Scene scene;
   tessera::Camera camera;
 
+  static LazyScene*& current() {
+    static LazyScene* c = nullptr;
+    return c;
+  }
+
+  void release() {
+    if (state == 1) {
+      scene = tessera::Scene{};
+      state = 0;
+    }
+  }
+
   bool get() {
     if (state == 0) {
+      if (current() && current() != this) current()->release();
+      current() = this;
       state = make(&scene, &why) ? 1 : -1;
       if (state == 1) {
         camera = tessera::frameScene(scene);
@@ -152,13 +194,23 @@ struct LazyScene {
   }
 };
 
-void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPath path, tessera::Isa isa,
-                    int threads) {
+struct FrameSize {
+  int width, height;
+};
+
+double peakRssBytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) * 1024.0;  // Linux reports KiB
+}
+
+void frameBenchmark(benchmark::State& state, LazyScene* lazy, FrameSize size, tessera::RenderPath path,
+                    tessera::Isa isa, int threads) {
   if (!lazy->get()) {
     state.SkipWithError(lazy->why.c_str());
     return;
   }
-  constexpr int kWidth = 1920, kHeight = 1080;
+  const int width = size.width, height = size.height;
   tessera::RenderOptions o;
   o.shading = tessera::Shading::kPhong;
   o.cull = tessera::CullMode::kNone;
@@ -167,12 +219,12 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
   o.path = path;
   o.isa = isa;
   o.threads = threads;
-  std::vector<uint8_t> color(size_t(kWidth) * kHeight * 4);
+  std::vector<uint8_t> color(size_t(width) * height * 4);
   tessera::FramebufferView fb;
   fb.color = color.data();
-  fb.width = kWidth;
-  fb.height = kHeight;
-  fb.row_stride = size_t(kWidth) * 4;
+  fb.width = width;
+  fb.height = height;
+  fb.row_stride = size_t(width) * 4;
   tessera::RenderStats stats;
   // One untimed frame first: loads textures into cache, sizes the renderer's scratch memory.
   const tessera::Status warm = tessera::render(lazy->scene, lazy->camera, o, fb, &stats);
@@ -180,6 +232,8 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
     state.SkipWithError(warm.error.c_str());
     return;
   }
+  tessera::RenderStats::Stages sum;
+  double engine_ms = 0.0;
   for (auto _ : state) {
     const tessera::Status s = tessera::render(lazy->scene, lazy->camera, o, fb, &stats);
     if (!s.ok()) {
@@ -187,13 +241,29 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
       return;
     }
     benchmark::DoNotOptimize(color.data());
+    sum.prepare_ms += stats.stages.prepare_ms;
+    sum.geometry_ms += stats.stages.geometry_ms;
+    sum.setup_ms += stats.stages.setup_ms;
+    sum.raster_ms += stats.stages.raster_ms;
+    sum.resolve_ms += stats.stages.resolve_ms;
+    engine_ms += stats.milliseconds;
   }
+  using benchmark::Counter;
+  // Every frame of a case is the same work, so the last frame's counts stand for all of them.
   state.counters["triangles"] = double(stats.triangles_in);
   state.counters["pixels_shaded"] = double(stats.pixels_shaded);
-  state.counters["triangles/s"] =
-      benchmark::Counter(double(stats.triangles_in), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["pixels/s"] =
-      benchmark::Counter(double(kWidth) * kHeight, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tiles_touched"] = double(stats.tiles_touched);
+  state.counters["triangles/s"] = Counter(double(stats.triangles_in), Counter::kIsIterationInvariantRate);
+  state.counters["pixels/s"] = Counter(double(width) * height, Counter::kIsIterationInvariantRate);
+  state.counters["prepare_ms"] = Counter(sum.prepare_ms, Counter::kAvgIterations);
+  state.counters["geometry_ms"] = Counter(sum.geometry_ms, Counter::kAvgIterations);
+  state.counters["setup_ms"] = Counter(sum.setup_ms, Counter::kAvgIterations);
+  state.counters["raster_ms"] = Counter(sum.raster_ms, Counter::kAvgIterations);
+  state.counters["resolve_ms"] = Counter(sum.resolve_ms, Counter::kAvgIterations);
+  state.counters["engine_ms"] = Counter(engine_ms, Counter::kAvgIterations);
+  state.counters["memory_bytes"] = Counter(double(stats.memory_bytes), Counter::kDefaults, Counter::kIs1024);
+  state.counters["peak_rss_bytes"] = Counter(peakRssBytes(), Counter::kDefaults, Counter::kIs1024);
+  state.counters["threads"] = double(stats.threads);
   const bool fast = path == tessera::RenderPath::kFast;
   // The Highway name of the target that ran, from the stats the renderer filled in.
   std::string target = "scalar";
@@ -209,12 +279,115 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, tessera::RenderPat
                  " threads=" + std::to_string(stats.threads));
 }
 
+// ---------------------------------------------------------------------------------------------
+// Our own flags
+
+[[noreturn]] void usageError(const std::string& message) {
+  std::fprintf(stderr, "tessera-bench: %s\n", message.c_str());
+  std::exit(2);
+}
+
+std::vector<std::string> splitCommas(const std::string& s) {
+  std::vector<std::string> r;
+  size_t begin = 0;
+  while (begin <= s.size()) {
+    const size_t end = std::min(s.find(',', begin), s.size());
+    r.push_back(s.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return r;
+}
+
+int parsePositive(const std::string& s, int max, const char* flag) {
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end || v < 1 || v > max)
+    usageError(std::string(flag) + ": '" + s + "' is not an integer in 1.." + std::to_string(max));
+  return int(v);
+}
+
+std::vector<FrameSize> parseSizes(const std::string& list) {
+  std::vector<FrameSize> r;
+  for (const std::string& item : splitCommas(list)) {
+    const size_t x = item.find('x');
+    if (x == std::string::npos) usageError("--frame_sizes: '" + item + "' is not WxH (e.g. 1920x1080)");
+    const FrameSize size{parsePositive(item.substr(0, x), 16384, "--frame_sizes"),
+                         parsePositive(item.substr(x + 1), 16384, "--frame_sizes")};
+    if (std::none_of(r.begin(), r.end(), [&](FrameSize s) { return s.width == size.width && s.height == size.height; }))
+      r.push_back(size);  // one benchmark per name
+  }
+  return r;
+}
+
+std::vector<int> parseThreads(const std::string& list) {
+  std::vector<int> r;
+  for (const std::string& item : splitCommas(list)) {
+    const int n = parsePositive(item, 1024, "--frame_threads");
+    if (std::find(r.begin(), r.end(), n) == r.end()) r.push_back(n);  // one benchmark per name
+  }
+  return r;
+}
+
+std::vector<int> defaultThreads() {
+  const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<int> r;
+  for (int n = 1; n < hw; n *= 2) r.push_back(n);
+  r.push_back(hw);
+  return r;
+}
+
+// Takes --frame_sizes / --frame_threads out of argv (Google Benchmark rejects flags it does
+// not know) and reports whether a --benchmark_filter was given.
+bool takeOwnFlags(int* argc, char** argv, std::vector<FrameSize>* sizes, std::vector<int>* threads) {
+  bool has_filter = false;
+  int out = 1;
+  for (int i = 1; i < *argc; ++i) {
+    const char* a = argv[i];
+    if (!std::strncmp(a, "--frame_sizes=", 14)) {
+      *sizes = parseSizes(a + 14);
+    } else if (!std::strncmp(a, "--frame_threads=", 16)) {
+      *threads = parseThreads(a + 16);
+    } else if (!std::strcmp(a, "--frame_sizes") || !std::strcmp(a, "--frame_threads")) {
+      usageError(std::string(a) + " needs a value: " + a + "=LIST");
+    } else {
+      if (!std::strncmp(a, "--benchmark_filter", 18)) has_filter = true;
+      argv[out++] = argv[i];
+    }
+  }
+  *argc = out;
+  argv[out] = nullptr;
+  return has_filter;
+}
+
+std::string sizeName(FrameSize s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::vector<FrameSize> sizes = {{640, 480}, {1920, 1080}, {3840, 2160}};
+  std::vector<int> thread_counts = defaultThreads();
+  const bool has_filter = takeOwnFlags(&argc, argv, &sizes, &thread_counts);
+  // Without a filter Google Benchmark would run the whole matrix (hours on a small machine).
+  std::vector<char*> args(argv, argv + argc);
+  std::string default_filter = "--benchmark_filter=^(Kernel/|Frame/[^/]+/1920x1080/(reference/scalar|fast/best/threads:[0-9]+)/)";
+  if (!has_filter) {
+    std::fprintf(stderr, "tessera-bench: no --benchmark_filter: the default set (%s); --benchmark_filter=. for all\n",
+                 default_filter.c_str() + 19);
+    args.push_back(default_filter.data());
+  }
+  args.push_back(nullptr);
+  int bench_argc = int(args.size()) - 1;
+
+  std::string size_list, thread_list;
+  for (FrameSize s : sizes) size_list += (size_list.empty() ? "" : ",") + sizeName(s);
+  for (int t : thread_counts) thread_list += (thread_list.empty() ? "" : ",") + std::to_string(t);
   benchmark::AddCustomContext("cpu", cpuName());
   benchmark::AddCustomContext("available_isas", availableIsaList());
   benchmark::AddCustomContext("hardware_threads", std::to_string(std::thread::hardware_concurrency()));
+  benchmark::AddCustomContext("frame_sizes", size_list);
+  benchmark::AddCustomContext("frame_threads", thread_list);
+  benchmark::AddCustomContext("frame_conventions", "auto camera, light at the eye, phong, forced samplers, "
+                                                   "cull none, linear colour");
 
   using tessera::simd::Kernels;
   for (MathKernel k : {MathKernel::kPow, MathKernel::kLog2, MathKernel::kExp2}) {
@@ -243,27 +416,33 @@ int main(int argc, char** argv) {
        [](tessera::Scene* s, std::string* w) { return loadAsset("BoxTextured/glTF-Binary/BoxTextured.glb", s, w); }},
   };
   std::vector<std::unique_ptr<LazyScene>> scenes;
+  using tessera::Isa;
+  using tessera::RenderPath;
+  // Registered scene by scene (one scene in memory at a time, see LazyScene).
   for (const SceneCase& c : cases) {
     scenes.push_back(std::make_unique<LazyScene>());
     LazyScene* lazy = scenes.back().get();
     lazy->make = c.make;
-    const std::string base = std::string("Frame/") + c.name + "/";
-    benchmark::RegisterBenchmark((base + "reference/scalar").c_str(), [lazy](benchmark::State& s) {
-      frameBenchmark(s, lazy, tessera::RenderPath::kReference, tessera::Isa::kBest, 1);
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
-    for (tessera::Isa isa : tessera::availableIsas())
-      benchmark::RegisterBenchmark((base + "fast/" + tessera::isaName(isa)).c_str(), [lazy, isa](benchmark::State& s) {
-        frameBenchmark(s, lazy, tessera::RenderPath::kFast, isa, 1);
+    for (FrameSize size : sizes) {
+      const std::string base = std::string("Frame/") + c.name + "/" + sizeName(size) + "/";
+      benchmark::RegisterBenchmark((base + "reference/scalar").c_str(), [lazy, size](benchmark::State& s) {
+        frameBenchmark(s, lazy, size, RenderPath::kReference, Isa::kBest, 1);
       })->Unit(benchmark::kMillisecond)->UseRealTime();
-    // The best instruction set on every hardware thread (real time: the work is spread).
-    const int all = int(std::max(1u, std::thread::hardware_concurrency()));
-    benchmark::RegisterBenchmark((base + "fast/best/threads:" + std::to_string(all)).c_str(), [lazy, all](benchmark::State& s) {
-      frameBenchmark(s, lazy, tessera::RenderPath::kFast, tessera::Isa::kBest, all);
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
+      for (Isa isa : tessera::availableIsas())
+        benchmark::RegisterBenchmark((base + "fast/" + tessera::isaName(isa)).c_str(),
+                                     [lazy, size, isa](benchmark::State& s) {
+                                       frameBenchmark(s, lazy, size, RenderPath::kFast, isa, 1);
+                                     })->Unit(benchmark::kMillisecond)->UseRealTime();
+      for (int n : thread_counts)
+        benchmark::RegisterBenchmark((base + "fast/best/threads:" + std::to_string(n)).c_str(),
+                                     [lazy, size, n](benchmark::State& s) {
+                                       frameBenchmark(s, lazy, size, RenderPath::kFast, Isa::kBest, n);
+                                     })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
   }
 
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::Initialize(&bench_argc, args.data());
+  if (benchmark::ReportUnrecognizedArguments(bench_argc, args.data())) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
