@@ -156,7 +156,8 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
 uint32_t varyingMask(const Frame& frame, const Draw& draw);
 
 // Sets up triangle (a, b, c) (post-clip, w > 0). Returns false when it covers no pixel
-// centre's bounding box, is degenerate, or is culled as back-facing (*culled then true).
+// centre (tested exactly when its box has at most 2x2 centres), is degenerate, or is culled
+// as back-facing (*culled then true).
 // flat_ds is not filled (see faceLighting).
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,

@@ -1,5 +1,6 @@
 // Triangle setup: perspective divide, viewport, snap to 16.8 fixed point, orientation and
 // culling, edge functions with the top-left rule, bounding box, plane equations.
+// A triangle that covers no pixel centre never reaches the rasterizer.
 #include <algorithm>
 
 #include "pipeline.h"
@@ -94,6 +95,18 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
   t.max_x = std::min(frame.width - 1, last_pixel(hi_x));
   t.max_y = std::min(frame.height - 1, last_pixel(hi_y));
   if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
+  // Tiny triangles (the bulk of dense meshes) often cover none of the few pixel centres in
+  // their box: test them here, before the planes, the record and the bins are paid for.
+  if (t.max_x - t.min_x <= 1 && t.max_y - t.min_y <= 1) {
+    bool covers = false;
+    for (int py = t.min_y; py <= t.max_y; ++py)
+      for (int px = t.min_x; px <= t.max_x; ++px) {
+        const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
+        covers |= simd::edgeValue(t, 0, cx, cy) >= 0 && simd::edgeValue(t, 1, cx, cy) >= 0 &&
+                  simd::edgeValue(t, 2, cx, cy) >= 0;
+      }
+    if (!covers) return false;
+  }
 
   const float scale = 1.0f / 256.0f;
   t.origin_x = float(t.x[0]) * scale;

@@ -109,7 +109,8 @@ struct FramebufferView {
 
 struct RenderStats {
   uint64_t triangles_in = 0;       // triangles submitted
-  uint64_t triangles_culled = 0;   // back-facing, degenerate, non-finite or off-screen
+  uint64_t triangles_culled = 0;   // back-facing, degenerate, non-finite, off-screen, or
+                                   // too small to cover a pixel centre
   uint64_t triangles_clipped = 0;  // crossing the near/far plane or the guard band
   uint64_t triangles_drawn = 0;    // after clipping (one input may become several)
   uint64_t pixels_shaded = 0;      // fragments that passed the depth test (and alpha test)
