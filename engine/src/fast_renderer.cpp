@@ -26,6 +26,7 @@
 // when its first triangle arrives; tiles no triangle touches are resolved straight from the
 // clear values.
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <memory>
 #include <thread>
@@ -36,6 +37,17 @@
 #include <tbb/task_arena.h>
 
 #include "pipeline.h"
+
+#if defined(__SANITIZE_THREAD__)
+#define TESSERA_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define TESSERA_TSAN 1
+#endif
+#endif
+#ifndef TESSERA_TSAN
+#define TESSERA_TSAN 0
+#endif
 
 namespace tessera::pipeline {
 namespace {
@@ -176,11 +188,25 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       for (size_t i = 0; i < n; ++i) body(i);
       return;
     }
+#if TESSERA_TSAN
+    // ThreadSanitizer cannot see the synchronisation inside Debian's uninstrumented libtbb,
+    // so under TSan the same fork-join runs on plain threads that it can see: every race
+    // it reports is then in tessera's own code.
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      for (size_t i; (i = next.fetch_add(1)) < n;) body(i);
+    };
+    std::vector<std::thread> helpers;
+    for (int t = 1; t < threads; ++t) helpers.emplace_back(work);
+    work();
+    for (std::thread& h : helpers) h.join();
+#else
     arena.workers->execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) body(i);
       });
     });
+#endif
   };
 
   Scratch<simd::TriangleSetup>& records = arena.records;
