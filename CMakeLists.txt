@@ -18,6 +18,9 @@ endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 11)  # the C ABI's test and sample are C11
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # The numeric contract (DESIGN.md): no contraction into FMA, no fast-math, no -march baseline,
@@ -42,6 +45,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_subdirectory(simd)
 add_subdirectory(engine)
+include(cmake/TesseraInstall.cmake)  # cmake --install: libraries, headers, CMake package, tessera.pc
 
 if(TESSERA_BUILD_SAMPLES)
   add_subdirectory(samples)

@@ -49,3 +49,28 @@ else()
   add_test(NAME viewer_test COMMAND sh -c "echo '${_tessera_viewer_skip}'; exit 77")
   set_tests_properties(viewer_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# ---- Embedding (issue 5): the Renderer API, the C ABI and the shared library. The three
+# programs link libtessera.so (tessera::tessera), so they also prove what it exports.
+add_executable(renderer_test renderer_test.cpp)
+target_link_libraries(renderer_test PRIVATE tessera::tessera GTest::gtest_main)
+gtest_discover_tests(renderer_test TEST_PREFIX "renderer_test." DISCOVERY_TIMEOUT 60)
+
+add_executable(c_api_test c_api_test.c)  # C11: tessera.h must compile as C
+target_link_libraries(c_api_test PRIVATE tessera::tessera m)
+target_compile_options(c_api_test PRIVATE -Wpedantic)
+add_test(NAME c_api_test COMMAND c_api_test)
+
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME ctypes_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ctypes_test.py
+                                    $<TARGET_FILE:tessera_shared>)
+else()
+  add_test(NAME ctypes_test COMMAND sh -c "echo 'ctypes_test skipped: python3 not found'; exit 77")
+  set_tests_properties(ctypes_test PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+add_test(NAME shared_exports_test
+         COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:tessera_shared> -DNM=${CMAKE_NM}
+                 -DHEADER=${PROJECT_SOURCE_DIR}/engine/include/tessera/tessera.h
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckExports.cmake)
