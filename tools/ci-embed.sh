@@ -6,7 +6,7 @@
 # scene). Also compiles every installed header on its own (C++17; tessera.h, export.h: C11).
 #
 #   tools/ci-embed.sh BUILD_DIR        (a configured tessera build; its libraries are built here)
-set -euo pipefail
+set -euo pipefail  # (so no `| grep -q` below: its early exit would SIGPIPE ldd)
 
 build=${1:?usage: tools/ci-embed.sh BUILD_DIR}
 build=$(cd "$build" && pwd)
@@ -49,14 +49,14 @@ echo "ok"
 step "CMake consumer: find_package(tessera) -> tessera::tessera (libtessera.so)"
 cmake -S "$src/samples/embed" -B "$work/cmake" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/cmake" -j"$jobs" >/dev/null
-ldd "$work/cmake/tessera-embed-c" | grep -q "$libdir/libtessera.so" ||
+ldd "$work/cmake/tessera-embed-c" | grep "$libdir/libtessera.so" >/dev/null ||
   fail "tessera-embed-c does not load libtessera.so from the prefix"
 
 step "CMake consumer: tessera::tessera_static (libtessera.a)"
 cmake -S "$src/samples/embed" -B "$work/cmake-static" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
       -DEMBED_STATIC=ON >/dev/null
 cmake --build "$work/cmake-static" -j"$jobs" >/dev/null
-if ldd "$work/cmake-static/tessera-embed-c" | grep -q libtessera; then
+if ldd "$work/cmake-static/tessera-embed-c" | grep libtessera >/dev/null; then
   fail "the static build still loads libtessera.so"
 fi
 
@@ -73,7 +73,7 @@ cflags=$(PKG_CONFIG_PATH=$(dirname "$pcfile") pkg-config --cflags tessera)
 cc -std=c11 -O2 $cflags "$src/samples/embed/embed.c" -o "$work/pkg-static/tessera-embed-c" $static_libs
 # shellcheck disable=SC2086
 c++ -std=c++17 -O2 $cflags "$src/samples/embed/embed.cpp" -o "$work/pkg-static/tessera-embed-cpp" $static_libs
-if ldd "$work/pkg-static/tessera-embed-c" | grep -q libtessera; then
+if ldd "$work/pkg-static/tessera-embed-c" | grep libtessera >/dev/null; then
   fail "the static pkg-config build still loads libtessera.so"
 fi
 
