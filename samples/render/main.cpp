@@ -51,7 +51,7 @@ With no scene, renders the built-in demo scene.
   --isa NAME               fast path instruction set: best|avx3_dl|avx3|avx2|sse4|ssse3|
                            scalar|emu128 (best); one this CPU or build lacks is an error
   --tile N                 fast path tile size, a power of two in 8..256 (64)
-  --threads N              fast path rasterizer threads, 0 = all hardware threads (0);
+  --threads N              fast path threads (front end and tiles), 0 = all (0);
                            every count gives the same bytes
   --sphere N | --grid N    the llvmpipe peer's procedural scenes
   --depth-out FILE         raw little-endian float32 depth, row-major, top row first

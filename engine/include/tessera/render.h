@@ -85,9 +85,10 @@ struct RenderOptions {
   RenderPath path = RenderPath::kFast;
   Isa isa = Isa::kBest;
   int tile_size = 64;  // fast path: tile edge in pixels, a power of two from 8 to 256
-  // Fast path: threads that rasterize tiles (0 = all hardware threads, 1 = the calling
-  // thread only). They run in a oneTBB task_arena of tessera's own, so an application's
-  // own TBB work is not disturbed. Any count gives the same bytes.
+  // Fast path: threads that run the frame — vertex stage, set-up and tiles (0 = all
+  // hardware threads, 1 = the calling thread only). They run in a oneTBB task_arena of
+  // tessera's own, so an application's own TBB work is not disturbed. Any count gives the
+  // same bytes.
   int threads = 0;
   // Debugging and tests: when non-null, a width*height array (row-major, top row first)
   // incremented once for every pixel a triangle covers, before the depth test.

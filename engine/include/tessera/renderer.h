@@ -76,9 +76,10 @@ struct RendererConfig {
   // or the build lacks it (the message lists availableIsas()).
   Isa isa = Isa::kBest;
   int tile_size = 64;  // fast path tile edge in pixels: a power of two in 8..256
-  // Threads that rasterize tiles: 0 = all hardware threads, 1 = the calling thread only,
-  // up to 1024. Workers belong to this Renderer (a oneTBB arena of its own), are created by
-  // the first frame and live until releaseMemory() or destruction. Any count, same bytes.
+  // Threads that run a frame (vertex stage, set-up, tiles): 0 = all hardware threads, 1 =
+  // the calling thread only, up to 1024. Workers belong to this Renderer (a oneTBB arena
+  // of its own), are created by the first frame and live until releaseMemory() or
+  // destruction. Any count, same bytes.
   int threads = 0;
   // Where the Renderer's scratch memory comes from (render.h); both null = operator new.
   // Only scratch memory goes through it: Scene data lives in std::vector as usual.
