@@ -49,8 +49,7 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
-                   TriangleSetup* out, bool* culled) {
-  *culled = false;
+                   TriangleSetup* out) {
   const ClipVertex* v[3] = {&a, &b, &c};
   struct Projected {
     int32_t x, y;
@@ -62,10 +61,7 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
   if (area2 == 0) return false;
   // y points down: counter-clockwise in GL window space (front, unless mirrored) is area2 < 0.
   const bool back = (area2 > 0) != draw.mirrored;
-  if (back && draw.cull_back) {
-    *culled = true;
-    return false;
-  }
+  if (back && draw.cull_back) return false;
   if (area2 < 0) {
     std::swap(p[1], p[2]);
     std::swap(v[1], v[2]);
@@ -142,12 +138,11 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
     float flat[2][6];  // flat lighting (D, S) of this face, front and back side
     bool flat_done[2] = {false, false};
     for (int k = 1; k + 1 < corners; ++k) {  // the clipped polygon as a fan
-      bool culled = false;
       const ClipVertex& a = clipped ? poly[0] : *tri[0];
       const ClipVertex& b = clipped ? poly[k] : *tri[1];
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
       TriangleSetup& setup = out[n];
-      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, &culled)) continue;
+      if (!setupTriangle(frame, draw, a, b, c, mask, &setup)) continue;
       if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
         const int side = setup.back_facing ? 1 : 0;
         if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
