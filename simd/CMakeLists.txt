@@ -4,6 +4,7 @@
 add_library(tessera_simd STATIC
   src/kernels.cc
   src/tables.cpp
+  src/twins.cpp
 )
 add_library(tessera::simd ALIAS tessera_simd)
 target_include_directories(tessera_simd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

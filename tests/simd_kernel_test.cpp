@@ -9,6 +9,27 @@
 //                                         detLog2 / detExp2 bit for bit (memcmp of the floats),
 //                                         on edge cases and ~1e5 random inputs, at array
 //                                         lengths that are not multiples of the vector width
+//   Targets/Kernels.Coverage*             visibility_triangle == visibilityTriangleTwin: depth
+//                                         bits, ids, coverage counts, shaded counts and the row
+//                                         padding, for triangles with vertices and edges on
+//                                         pixel centres (top-left rule), tiny (4-lane path),
+//                                         tile-sized and guard-band-sized (64-bit edges)
+//                                         triangles, depth planes with +-0, NaN, out of [0, 1],
+//                                         ties with the stored depth; tiles 8..256, partial
+//                                         tiles; shared edges cover each pixel exactly once
+//   Targets/Kernels.Interpolation*        interpolate_row == interpolateRowTwin bit for bit:
+//                                         random planes, 1/w near 0 and of both signs, +-0,
+//                                         NaN/Inf coefficients, every row length, every varying
+//   Targets/Kernels.Texture*              sample_array == sampleArrayTwin: every wrap mode on
+//                                         each axis, every mip mode and mag/min filter, sRGB
+//                                         and linear tables, NPOT and 1-texel levels, uv on
+//                                         texel centres and borders, +-0, huge, NaN, Inf, LOD
+//                                         on and around every level boundary
+//   Targets/Kernels.Shading*              shade_array == shadeArrayTwin (packed bytes): 1..8
+//                                         point/directional lights, attenuation, zero and NaN
+//                                         normals, the eye or a light on the surface, sRGB and
+//                                         linear encoding; every entry of the sRGB encode
+//                                         table and its rounding boundaries
 //   RenderIsa.*                           render() with each Isa value
 #include <gtest/gtest.h>
 
@@ -20,14 +41,18 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "tessera/render.h"
 #include "tessera/scene.h"
+#include "tessera/simd/arrays.h"
+#include "tessera/simd/color.h"
 #include "tessera/simd/detmath.h"
 #include "tessera/simd/dispatch.h"
+#include "tessera/simd/fragment.h"
 
 namespace tessera {
 namespace {
@@ -215,6 +240,11 @@ TEST_P(Kernels, ReportsItsOwnTarget) {
   EXPECT_EQ(ran, GetParam()) << "asked for " << simd::targetName(GetParam()) << ", code compiled for "
                              << simd::targetName(ran) << " ran";
   EXPECT_NE(kernels->raster_triangle, nullptr);
+  EXPECT_NE(kernels->visibility_triangle, nullptr);
+  EXPECT_NE(kernels->resolve_tile, nullptr);
+  EXPECT_NE(kernels->interpolate_row, nullptr);
+  EXPECT_NE(kernels->sample_array, nullptr);
+  EXPECT_NE(kernels->shade_array, nullptr);
   EXPECT_NE(kernels->pow_array, nullptr);
   EXPECT_NE(kernels->log2_array, nullptr);
   EXPECT_NE(kernels->exp2_array, nullptr);
@@ -288,6 +318,507 @@ TEST_P(Kernels, EveryShortLength) {
     for (size_t i = 0; i < len; ++i)
       ASSERT_TRUE(sameBits(out[i], simd::detExp2(y[i]))) << "exp2 len " << len << " index " << i;
     EXPECT_EQ(out[len], guard) << "exp2 wrote past the end, len " << len;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The kernel families: array forms vs their scalar twins (arrays.h)
+
+struct Gen {
+  std::mt19937 rng;
+  explicit Gen(uint32_t seed) : rng(seed) {}
+  uint32_t below(uint32_t n) { return rng() % n; }
+  int32_t range(int32_t lo, int32_t hi) { return lo + int32_t(rng() % uint32_t(hi - lo + 1)); }  // [lo, hi]
+  bool chance(float p) { return uniform(rng, 0.0f, 1.0f) < p; }
+  float in(float lo, float hi) { return uniform(rng, lo, hi); }
+  template <class T, size_t N>
+  T pick(const T (&a)[N]) { return a[below(N)]; }
+};
+
+// Values every family's float inputs are sprinkled with.
+float specialFloat(Gen& g) {
+  const float s[] = {0.0f,  -0.0f,  1.0f,   -1.0f, 0.5f,   kInf,   -kInf, kNaN, 1e-30f, -1e-30f,
+                     1e30f, -1e30f, bitsToFloat(0x00000001u), bitsToFloat(0x80000001u),
+                     bitsToFloat(0x3F7FFFFFu), 16777216.0f, -16777216.0f};
+  return g.pick(s);
+}
+
+// A TriangleSetup from three 16.8 vertices, ordered, biased and bounded the way
+// engine/src/setup.cpp does it; planes are left for the caller. False: zero area or no pixel
+// of the frame.
+bool makeTriangle(const int32_t (&vx)[3], const int32_t (&vy)[3], int frame_w, int frame_h,
+                  simd::TriangleSetup* out) {
+  simd::TriangleSetup t{};
+  int32_t x[3] = {vx[0], vx[1], vx[2]}, y[3] = {vy[0], vy[1], vy[2]};
+  int64_t area2 = (int64_t(x[1]) - x[0]) * (int64_t(y[2]) - y[0]) - (int64_t(x[2]) - x[0]) * (int64_t(y[1]) - y[0]);
+  if (area2 == 0) return false;
+  if (area2 < 0) {
+    std::swap(x[1], x[2]);
+    std::swap(y[1], y[2]);
+    area2 = -area2;
+  }
+  t.area2 = area2;
+  for (int i = 0; i < 3; ++i) t.x[i] = x[i], t.y[i] = y[i];
+  for (int i = 0; i < 3; ++i) {
+    const int j = i == 2 ? 0 : i + 1;
+    const int64_t dx = int64_t(x[j]) - x[i], dy = int64_t(y[j]) - y[i];
+    t.edge_bias[i] = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
+  }
+  const int32_t lo_x = std::min({x[0], x[1], x[2]}), hi_x = std::max({x[0], x[1], x[2]});
+  const int32_t lo_y = std::min({y[0], y[1], y[2]}), hi_y = std::max({y[0], y[1], y[2]});
+  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
+  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
+  t.min_x = std::max(0, first_pixel(lo_x));
+  t.min_y = std::max(0, first_pixel(lo_y));
+  t.max_x = std::min(frame_w - 1, last_pixel(hi_x));
+  t.max_y = std::min(frame_h - 1, last_pixel(hi_y));
+  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
+  t.origin_x = float(x[0]) / 256.0f;
+  t.origin_y = float(y[0]) / 256.0f;
+  *out = t;
+  return true;
+}
+
+// A plane of values around `scale` changing by about `slope` per pixel; sometimes special.
+simd::Plane randomPlane(Gen& g, float scale, float slope) {
+  simd::Plane p{g.in(-scale, scale), g.in(-slope, slope), g.in(-slope, slope)};
+  if (g.chance(0.05f)) p.a0 = specialFloat(g);
+  if (g.chance(0.05f)) p.dadx = specialFloat(g);
+  if (g.chance(0.05f)) p.dady = specialFloat(g);
+  if (g.chance(0.05f)) p.dadx = p.dady = 0.0f;
+  return p;
+}
+
+// ---- coverage
+
+struct Tile {
+  int32_t x0, y0, width, height, stride;
+  std::vector<float> depth;
+  std::vector<uint32_t> ids;
+  std::vector<uint32_t> counts;  // frame-sized
+  uint64_t shaded = 0;
+  simd::TileTarget target(int32_t frame_w) {
+    simd::TileTarget t{};
+    t.color = nullptr;
+    t.depth = depth.data();
+    t.ids = ids.data();
+    t.x0 = x0, t.y0 = y0, t.width = width, t.height = height, t.stride = stride;
+    t.coverage_count = counts.data();
+    t.frame_width = frame_w;
+    t.pixels_shaded = &shaded;
+    return t;
+  }
+};
+
+// A triangle of one of the shapes the coverage test needs, overlapping (mostly) the tile.
+simd::TriangleSetup coverageTriangle(Gen& g, const Tile& tile, int frame_w, int frame_h, int* kind_out) {
+  for (;;) {
+    const int kind = int(g.below(6));
+    int32_t x[3], y[3];
+    const int32_t cx = tile.x0 * 256 + g.range(-tile.width * 64, tile.width * 320);
+    const int32_t cy = tile.y0 * 256 + g.range(-tile.height * 64, tile.height * 320);
+    auto centre = [&](int32_t v) { return (v & ~255) + 128; };  // the pixel centre at or below
+    switch (kind) {
+      case 0:  // sub-pixel vertices across and around the tile
+        for (int i = 0; i < 3; ++i)
+          x[i] = cx + g.range(-tile.width * 256, tile.width * 256), y[i] = cy + g.range(-tile.height * 256, tile.height * 256);
+        break;
+      case 1:  // vertices on pixel centres: edges through centres, the top-left rule decides
+        for (int i = 0; i < 3; ++i)
+          x[i] = centre(cx + g.range(-tile.width * 256, tile.width * 256)),
+          y[i] = centre(cy + g.range(-tile.height * 256, tile.height * 256));
+        break;
+      case 2: {  // axis-aligned right triangles on centres: horizontal and vertical edges
+        const int32_t w = g.range(1, tile.width + 8) * 256 * (g.chance(0.5f) ? 1 : -1);
+        const int32_t h = g.range(1, tile.height + 8) * 256 * (g.chance(0.5f) ? 1 : -1);
+        x[0] = centre(cx), y[0] = centre(cy), x[1] = x[0] + w, y[1] = y[0], x[2] = x[0], y[2] = y[0] + h;
+        break;
+      }
+      case 3:  // tiny: within 4 pixels (the 4-lane path), sub-pixel or on centres
+        for (int i = 0; i < 3; ++i) {
+          x[i] = cx + g.range(-512, 512), y[i] = cy + g.range(-512, 512);
+          if (g.chance(0.5f)) x[i] = centre(x[i]), y[i] = centre(y[i]);
+        }
+        break;
+      case 4:  // guard-band sized: edges too long for 32-bit lanes
+        x[0] = cx, y[0] = cy;
+        for (int i = 1; i < 3; ++i) x[i] = g.range(-8388608, 12582912), y[i] = g.range(-8388608, 12582912);
+        break;
+      default:  // long thin slivers crossing the tile
+        x[0] = cx + g.range(-tile.width * 4096, -tile.width * 256), y[0] = cy + g.range(-2048, 2048);
+        x[1] = cx + g.range(tile.width * 256, tile.width * 4096), y[1] = y[0] + g.range(-1024, 1024);
+        x[2] = x[1] + g.range(-512, 512), y[2] = y[1] + g.range(-1024, 1024);
+        break;
+    }
+    simd::TriangleSetup t;
+    if (!makeTriangle(x, y, frame_w, frame_h, &t)) continue;
+    t.back_facing = int32_t(g.below(2));
+    t.z = randomPlane(g, 1.0f, g.chance(0.5f) ? 0.01f : 1e-4f);
+    if (g.chance(0.5f)) t.z.a0 = g.in(-0.2f, 1.2f);
+    if (g.chance(0.1f)) t.z = {g.chance(0.5f) ? 0.0f : -0.0f, 0.0f, 0.0f};
+    *kind_out = kind;
+    return t;
+  }
+}
+
+::testing::AssertionResult sameTile(const Tile& want, const Tile& got, size_t tile_counts_from, size_t tile_counts_to) {
+  for (size_t i = 0; i < want.depth.size(); ++i)
+    if (floatToBits(want.depth[i]) != floatToBits(got.depth[i]))
+      return ::testing::AssertionFailure() << "depth at element " << i << " (row " << i / size_t(want.stride)
+                                           << ", col " << i % size_t(want.stride) << "): scalar " << describe(want.depth[i])
+                                           << ", kernel " << describe(got.depth[i]);
+  for (size_t i = 0; i < want.ids.size(); ++i)
+    if (want.ids[i] != got.ids[i])
+      return ::testing::AssertionFailure() << "id at element " << i << ": scalar " << want.ids[i] << ", kernel " << got.ids[i];
+  for (size_t i = tile_counts_from; i < tile_counts_to; ++i)
+    if (want.counts[i] != got.counts[i])
+      return ::testing::AssertionFailure() << "coverage count at frame element " << i << ": scalar " << want.counts[i]
+                                           << ", kernel " << got.counts[i];
+  if (want.shaded != got.shaded)
+    return ::testing::AssertionFailure() << "pixels shaded: scalar " << want.shaded << ", kernel " << got.shaded;
+  return ::testing::AssertionSuccess();
+}
+
+TEST_P(Kernels, CoverageMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(56789);
+  const int frame_w = 700, frame_h = 530;  // not multiples of the tile sizes: partial tiles
+  int kinds[6] = {};
+  for (int config = 0; config < 150; ++config) {
+    const int32_t size = int32_t(8) << g.below(6);  // 8 .. 256
+    Tile want;
+    want.x0 = int32_t(g.below(uint32_t((frame_w + size - 1) / size))) * size;
+    want.y0 = int32_t(g.below(uint32_t((frame_h + size - 1) / size))) * size;
+    want.width = std::min(size, frame_w - want.x0);
+    want.height = std::min(size, frame_h - want.y0);
+    want.stride = want.width + 16 + int32_t(g.below(3));
+    want.depth.resize(size_t(want.stride) * size_t(want.height));
+    for (float& z : want.depth) {
+      z = g.chance(0.3f) ? 1.0f : g.in(0.0f, 1.0f);
+      if (g.chance(0.02f)) z = specialFloat(g);
+    }
+    want.ids.assign(want.depth.size(), simd::kNoRecord);
+    want.counts.assign(size_t(frame_w) * frame_h, 0u);
+    Tile got = want;
+    const size_t counts_from = size_t(want.y0) * frame_w, counts_to = size_t(want.y0 + want.height) * frame_w;
+    for (uint32_t record = 0; record < 40; ++record) {
+      int kind = 0;
+      const simd::TriangleSetup t = coverageTriangle(g, want, frame_w, frame_h, &kind);
+      ++kinds[kind];
+      // Ties: some stored depths equal the fragment's own depth (LESS must fail there).
+      for (int i = 0; i < 8; ++i) {
+        const int32_t px = want.x0 + int32_t(g.below(uint32_t(want.width)));
+        const int32_t py = want.y0 + int32_t(g.below(uint32_t(want.height)));
+        const size_t e = size_t(py - want.y0) * size_t(want.stride) + size_t(px - want.x0);
+        want.depth[e] = got.depth[e] = simd::fragmentDepth(t, px, py);
+      }
+      simd::visibilityTriangleTwin(t, record, want.target(frame_w));
+      kernels->visibility_triangle(t, record, got.target(frame_w));
+      ASSERT_TRUE(sameTile(want, got, counts_from, counts_to))
+          << "tile " << want.width << "x" << want.height << " at (" << want.x0 << ", " << want.y0 << "), triangle "
+          << record << " of kind " << kind << ": (" << t.x[0] << ", " << t.y[0] << ") (" << t.x[1] << ", " << t.y[1]
+          << ") (" << t.x[2] << ", " << t.y[2] << ") in 16.8, z plane " << describe(t.z.a0) << " "
+          << describe(t.z.dadx) << " " << describe(t.z.dady);
+    }
+    ASSERT_TRUE(want.counts == got.counts) << "coverage counts written outside the tile";
+  }
+  for (int kind = 0; kind < 6; ++kind) EXPECT_GT(kinds[kind], 0) << "triangle kind " << kind << " never generated";
+}
+
+// Many triangles sharing edges (a fan of slivers and a grid of cells split both ways): every
+// pixel of the tile is covered exactly once by the kernel, as by the twin.
+TEST_P(Kernels, CoverageOfSharedEdgesIsWatertight) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(67890);
+  const int frame = 128;
+  for (int cell : {2, 3, 5, 8, 13}) {
+    for (int offset = 0; offset < 4; ++offset) {
+      Tile want;
+      want.x0 = want.y0 = 0;
+      want.width = want.height = 64;
+      want.stride = 80;
+      want.depth.assign(size_t(want.stride) * 64, 1.0f);
+      want.ids.assign(want.depth.size(), simd::kNoRecord);
+      want.counts.assign(size_t(frame) * frame, 0u);
+      Tile got = want;
+      uint32_t record = 0;
+      const int32_t shift = offset == 0 ? 0 : offset == 1 ? 128 : int32_t(g.below(256));  // 0, on centres, random
+      for (int cy = -1; cy * cell < 66; ++cy) {
+        for (int cx = -1; cx * cell < 66; ++cx) {
+          const int32_t x0 = cx * cell * 256 + shift, y0 = cy * cell * 256 + shift;
+          const int32_t x1 = x0 + cell * 256, y1 = y0 + cell * 256;
+          const bool flip = ((cx + cy) & 1) != 0;
+          const int32_t tris[2][6] = {
+              {x0, y0, x1, y0, flip ? x1 : x0, y1},
+              {flip ? x0 : x1, flip ? y0 : y0, x1, y1, x0, y1}};
+          for (const auto& v : tris) {
+            const int32_t vx[3] = {v[0], v[2], v[4]}, vy[3] = {v[1], v[3], v[5]};
+            simd::TriangleSetup t;
+            if (!makeTriangle(vx, vy, frame, frame, &t)) continue;
+            t.z = {0.5f, 0.0f, 0.0f};
+            simd::visibilityTriangleTwin(t, record, want.target(frame));
+            kernels->visibility_triangle(t, record, got.target(frame));
+            ++record;
+          }
+        }
+      }
+      ASSERT_TRUE(sameTile(want, got, 0, got.counts.size())) << "cell " << cell << " offset " << offset;
+      for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x)
+          ASSERT_EQ(got.counts[size_t(y) * frame + x], 1u) << "pixel (" << x << ", " << y << ") cell " << cell;
+    }
+  }
+}
+
+// ---- interpolation
+
+TEST_P(Kernels, InterpolationMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(78901);
+  const float guard = -12345.0f;
+  for (int trial = 0; trial < 1500; ++trial) {
+    simd::TriangleSetup t{};
+    t.origin_x = float(g.range(-2048, 4096 * 256)) / 256.0f;
+    t.origin_y = float(g.range(-2048, 4096 * 256)) / 256.0f;
+    t.inv_w = {g.in(0.01f, 2.0f), g.in(-1e-3f, 1e-3f), g.in(-1e-3f, 1e-3f)};
+    if (g.chance(0.2f)) t.inv_w.a0 = g.in(-1e-3f, 1e-3f);  // 1/w through 0 near the row: |w| huge, signs
+    if (g.chance(0.1f)) t.inv_w = randomPlane(g, 1.0f, 0.01f);
+    for (simd::Plane& p : t.attr) p = randomPlane(g, g.chance(0.5f) ? 1.0f : 1000.0f, g.chance(0.5f) ? 0.01f : 10.0f);
+    for (size_t len : kLengths) {
+      if (len > 200 && trial % 8) continue;
+      const int32_t count = int32_t(len);
+      const int32_t x = g.range(0, 4096), y = g.range(0, 4096);
+      const int32_t first = g.range(0, simd::kVaryingCount - 1);
+      const int32_t n = g.range(1, simd::kVaryingCount - first);
+      const size_t stride = len + 3;
+      std::vector<float> want(stride * size_t(n) + 1, guard), got(want);
+      simd::interpolateRowTwin(t, x, y, count, first, n, want.data(), stride);
+      kernels->interpolate_row(t, x, y, count, first, n, got.data(), stride);
+      for (size_t i = 0; i < want.size(); ++i)
+        ASSERT_TRUE(sameBits(want[i], got[i]))
+            << "trial " << trial << ", row of " << count << " at (" << x << ", " << y << "), varying "
+            << first + int32_t(i / stride) << ", pixel " << i % stride << ": scalar " << describe(want[i])
+            << ", kernel " << describe(got[i]);
+    }
+  }
+}
+
+// ---- texture fetch
+
+struct TestTexture {
+  std::vector<std::vector<uint8_t>> texels;
+  std::vector<simd::TexLevel> levels;
+  simd::TextureView view{};
+};
+
+// A mip chain of random texels (the kernels do not care whether levels are averages).
+std::unique_ptr<TestTexture> makeTexture(Gen& g, int32_t w, int32_t h) {
+  auto t = std::make_unique<TestTexture>();
+  for (;;) {
+    std::vector<uint8_t> data(size_t(w) * size_t(h) * 4);
+    for (uint8_t& b : data) b = uint8_t(g.rng());
+    t->texels.push_back(std::move(data));
+    t->levels.push_back({t->texels.back().data(), w, h});
+    if (w == 1 && h == 1) break;
+    w = std::max(1, w / 2);
+    h = std::max(1, h / 2);
+  }
+  for (size_t i = 0; i < t->levels.size(); ++i) t->levels[i].rgba = t->texels[i].data();
+  t->view.levels = t->levels.data();
+  t->view.level_count = int32_t(t->levels.size());
+  t->view.rgb_lut = simd::srgbDecodeTable();
+  t->view.alpha_lut = simd::linearDecodeTable();
+  return t;
+}
+
+// A texture coordinate for a level of n texels: random, on texel centres and borders and
+// their neighbours, or special.
+float texCoord(Gen& g, int32_t n) {
+  const uint32_t r = g.below(10);
+  if (r < 3) return g.in(-3.0f, 3.0f);
+  if (r < 5) return g.in(0.0f, 1.0f);
+  const float f = g.pick({0.0f, 0.5f, 1.0f});
+  const float on = (float(g.range(-n, 2 * n)) + f) / float(n);
+  if (r < 7) return on;
+  if (r < 9) return std::nextafter(on, g.chance(0.5f) ? kInf : -kInf);
+  return specialFloat(g);
+}
+
+int32_t texLod(Gen& g, int32_t levels, int32_t previous) {
+  const uint32_t r = g.below(10);
+  if (r < 3) return g.range(-600, 256 * levels + 600);
+  if (r < 6) return g.range(-1, levels + 1) * 256 + g.pick({-129, -128, -127, -1, 0, 1, 127, 128, 129, 255});
+  if (r < 7) return g.pick({0, -1, 1, -16384, 16384});
+  return previous;  // runs of lanes on one LOD, as inside a triangle
+}
+
+TEST_P(Kernels, TextureMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(89012);
+  const int32_t sizes[][2] = {{1, 1}, {1, 7}, {5, 3}, {8, 8}, {17, 9}, {64, 32}, {3, 128}};
+  const simd::Wrap wraps[] = {simd::Wrap::kRepeat, simd::Wrap::kClampToEdge, simd::Wrap::kMirroredRepeat};
+  const simd::MipMode mips[] = {simd::MipMode::kNone, simd::MipMode::kNearest, simd::MipMode::kLinear};
+  const size_t kSamples = 600;
+  for (const auto& size : sizes) {
+    const std::unique_ptr<TestTexture> tex = makeTexture(g, size[0], size[1]);
+    simd::TextureView view = tex->view;
+    for (int combo = 0; combo < 3 * 3 * 3 * 4 * 2; ++combo) {
+      view.sampler.wrap_s = wraps[combo % 3];
+      view.sampler.wrap_t = wraps[combo / 3 % 3];
+      view.sampler.mip = mips[combo / 9 % 3];
+      view.sampler.mag_linear = (combo / 27 & 1) != 0;
+      view.sampler.min_linear = (combo / 27 & 2) != 0;
+      view.rgb_lut = combo / 108 ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+      std::vector<float> u(kSamples), v(kSamples);
+      std::vector<int32_t> lod(kSamples);
+      int32_t previous = 0;
+      for (size_t i = 0; i < kSamples; ++i) {
+        const simd::TexLevel& l = tex->levels[g.below(uint32_t(tex->levels.size()))];
+        u[i] = texCoord(g, l.width);
+        v[i] = texCoord(g, l.height);
+        lod[i] = previous = texLod(g, view.level_count, previous);
+        if (i > 0 && g.chance(0.3f)) {  // neighbours of the previous sample
+          u[i] = u[i - 1] + g.in(-0.01f, 0.01f);
+          v[i] = v[i - 1] + g.in(-0.01f, 0.01f);
+        }
+      }
+      size_t pos = 0, which = 0;
+      while (pos < kSamples) {
+        const size_t n = std::min(kLengths[which++ % std::size(kLengths)], kSamples - pos);
+        const size_t stride = n + 2;
+        std::vector<uint32_t> want(4 * stride + 1, 0xDEADBEEFu), got(want);
+        simd::sampleArrayTwin(view, &u[pos], &v[pos], &lod[pos], n, want.data(), stride);
+        kernels->sample_array(view, &u[pos], &v[pos], &lod[pos], n, got.data(), stride);
+        for (size_t i = 0; i < want.size(); ++i) {
+          const size_t s = pos + i % stride;
+          ASSERT_EQ(want[i], got[i]) << size[0] << "x" << size[1] << " texture, wrap " << int(view.sampler.wrap_s)
+                                     << "/" << int(view.sampler.wrap_t) << ", mip " << int(view.sampler.mip)
+                                     << ", mag/min linear " << view.sampler.mag_linear << view.sampler.min_linear
+                                     << (view.rgb_lut == simd::srgbDecodeTable() ? ", sRGB" : ", linear")
+                                     << ": channel " << i / stride << " of sample " << s << " (u " << describe(u[std::min(s, kSamples - 1)])
+                                     << ", v " << describe(v[std::min(s, kSamples - 1)]) << ", lod8 " << lod[std::min(s, kSamples - 1)] << ")";
+        }
+        pos += n;
+      }
+    }
+  }
+}
+
+// ---- shading
+
+TEST_P(Kernels, ShadingMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(90123);
+  const size_t kFragments = 700;
+  for (int config = 0; config < 150; ++config) {
+    std::vector<simd::ShadeLight> lights(size_t(g.pick({1, 1, 2, 3, 4, 8})));
+    for (simd::ShadeLight& l : lights) {
+      l.directional = g.chance(0.3f);
+      float dir[3] = {g.in(-1, 1), g.in(-1, 1), g.in(-1, 1)};
+      simd::normalize3(dir);
+      for (int i = 0; i < 3; ++i) {
+        l.position[i] = g.in(-6.0f, 6.0f);
+        l.direction[i] = dir[i];
+        l.color[i] = g.chance(0.5f) ? 1.0f : g.in(0.0f, 2.0f);
+      }
+      const float att[][3] = {{1, 0, 0}, {0, 0, 0}, {0.5f, 0.1f, 0.01f}, {1, 0.7f, 1.8f}, {0, 0, 1}};
+      const auto& a = att[g.below(5)];
+      for (int i = 0; i < 3; ++i) l.attenuation[i] = a[i];
+    }
+    simd::LightingParams lp{};
+    lp.lights = lights.data();
+    lp.light_count = int32_t(lights.size());
+    for (float& e : lp.eye) e = g.in(-8.0f, 8.0f);
+    lp.kd = g.in(0.0f, 1.0f);
+    lp.ks = g.in(0.0f, 1.0f);
+    lp.shininess = g.pick({1.0f, 2.0f, 7.3f, 32.0f, 128.0f, 300.0f});
+    std::vector<float> planes[9];
+    for (auto& p : planes) p.resize(kFragments);
+    for (size_t i = 0; i < kFragments; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        planes[c][i] = g.in(-5.0f, 5.0f);
+        planes[3 + c][i] = g.in(-1.5f, 1.5f);
+        planes[6 + c][i] = g.chance(0.1f) ? g.pick({0.0f, 1.0f, -0.0f}) : g.in(0.0f, 1.3f);
+      }
+      const uint32_t r = g.below(40);
+      if (r == 0) for (int c = 0; c < 3; ++c) planes[3 + c][i] = 0.0f;             // zero normal
+      if (r == 1) planes[3 + g.below(3)][i] = g.chance(0.5f) ? kNaN : -0.0f;      // NaN / -0 component
+      if (r == 2) for (int c = 0; c < 3; ++c) planes[c][i] = lp.eye[c];          // the eye on the surface
+      if (r == 3) for (int c = 0; c < 3; ++c) planes[c][i] = lights[0].position[c];  // a light on it
+      if (r == 4) for (int c = 0; c < 3; ++c) planes[3 + c][i] = lp.eye[c] - planes[c][i];  // facing the eye
+    }
+    simd::ShadeArrays in{};
+    for (int c = 0; c < 3; ++c) in.ambient_ka[c] = g.in(0.0f, 0.3f);
+    in.lighting = &lp;
+    in.srgb = (config & 1) != 0;
+    size_t pos = 0, which = 0;
+    while (pos < kFragments) {
+      const size_t n = std::min(kLengths[which++ % std::size(kLengths)], kFragments - pos);
+      for (int c = 0; c < 3; ++c) {
+        in.position[c] = &planes[c][pos];
+        in.normal[c] = &planes[3 + c][pos];
+        in.albedo[c] = &planes[6 + c][pos];
+      }
+      std::vector<uint32_t> want(n + 1, 0xDEADBEEFu), got(want);
+      simd::shadeArrayTwin(in, n, want.data());
+      kernels->shade_array(in, n, got.data());
+      for (size_t i = 0; i <= n; ++i)
+        ASSERT_EQ(want[i], got[i]) << "config " << config << " (" << lights.size() << " lights, "
+                                   << (in.srgb ? "sRGB" : "linear") << "), fragment " << pos + i;
+      pos += n;
+    }
+  }
+}
+
+// Every entry of the sRGB encode table, through shade_array with the lighting switched off
+// (kd = ks = 0, Ia*ka = 1: the colour is the albedo): each table index's lower rounding
+// boundary and its neighbours, in every channel, and the values outside [0, 1].
+TEST_P(Kernels, ShadingEncodesEveryTableEntry) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  std::vector<float> c;
+  for (int i = 0; i < simd::kSrgbEncodeTableSize; ++i) {
+    const float at = float(i) / 4096.0f, edge = (float(i) + 0.5f) / 4096.0f;
+    c.push_back(at * at);
+    float e = edge * edge;
+    c.push_back(e);
+    for (int k = 0; k < 2; ++k) e = std::nextafter(e, 0.0f), c.push_back(e);
+    e = edge * edge;
+    for (int k = 0; k < 2; ++k) e = std::nextafter(e, 2.0f), c.push_back(e);
+  }
+  for (float v : {-1.0f, -0.0f, 0.0f, 1.0f, 1.5f, kInf, -kInf, kNaN, bitsToFloat(1)}) c.push_back(v);
+  const size_t n = c.size();
+  std::vector<float> zeros(n, 0.0f), normal_z(n, 1.0f), g(n), b(n);
+  for (size_t i = 0; i < n; ++i) g[i] = c[(i + n / 3) % n], b[i] = c[(i + 2 * n / 3) % n];
+  simd::ShadeLight light{{0, 0, 2}, {0, 0, 1}, {1, 1, 1}, {1, 0, 0}, false};
+  simd::LightingParams lp{};
+  lp.lights = &light;
+  lp.light_count = 1;
+  lp.eye[2] = 3.0f;
+  lp.kd = lp.ks = 0.0f;
+  lp.shininess = 8.0f;
+  simd::ShadeArrays in{};
+  in.position[0] = in.position[1] = in.position[2] = zeros.data();
+  in.normal[0] = in.normal[1] = zeros.data();
+  in.normal[2] = normal_z.data();
+  in.albedo[0] = c.data();
+  in.albedo[1] = g.data();
+  in.albedo[2] = b.data();
+  in.lighting = &lp;
+  in.ambient_ka[0] = in.ambient_ka[1] = in.ambient_ka[2] = 1.0f;
+  for (bool srgb : {true, false}) {
+    in.srgb = srgb;
+    std::vector<uint32_t> want(n), got(n);
+    simd::shadeArrayTwin(in, n, want.data());
+    kernels->shade_array(in, n, got.data());
+    for (size_t i = 0; i < n; ++i)
+      ASSERT_EQ(want[i], got[i]) << (srgb ? "sRGB" : "linear") << " encode of (" << describe(c[i]) << ", "
+                                 << describe(g[i]) << ", " << describe(b[i]) << ")";
   }
 }
 

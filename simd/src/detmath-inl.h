@@ -13,6 +13,31 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// c > lo ? c : lo and c < hi ? c : hi per lane (NaN -> the bound): the clamps of the scalar
+// twins (DESIGN.md rule 5). On x86 these are exactly MAXPS(c, lo) / MINPS(c, hi), which
+// return their second operand for a NaN and for two zeros of either sign: one instruction
+// instead of a compare and a blend. SCALAR's and EMU128's Min/Max treat NaN and -0
+// differently, so they keep the compare.
+#if HWY_ARCH_X86 && HWY_TARGET != HWY_SCALAR && HWY_TARGET != HWY_EMU128
+template <class V>
+HWY_INLINE V ClampLow(V c, V lo) {
+  return hn::Max(c, lo);
+}
+template <class V>
+HWY_INLINE V ClampHigh(V c, V hi) {
+  return hn::Min(c, hi);
+}
+#else
+template <class V>
+HWY_INLINE V ClampLow(V c, V lo) {
+  return hn::IfThenElse(hn::Gt(c, lo), c, lo);
+}
+template <class V>
+HWY_INLINE V ClampHigh(V c, V hi) {
+  return hn::IfThenElse(hn::Lt(c, hi), c, hi);
+}
+#endif
+
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V Log2(D d, V x) {
   const hn::RebindToUnsigned<D> du;
@@ -36,8 +61,7 @@ HWY_INLINE V Log2(D d, V x) {
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V Exp2(D d, V y) {
   const hn::RebindToSigned<D> di;
-  y = hn::IfThenElse(hn::Gt(y, hn::Set(d, -127.0f)), y, hn::Set(d, -127.0f));
-  y = hn::IfThenElse(hn::Lt(y, hn::Set(d, 128.0f)), y, hn::Set(d, 128.0f));
+  y = ClampHigh(ClampLow(y, hn::Set(d, -127.0f)), hn::Set(d, 128.0f));
   const auto kb = hn::ConvertTo(di, hn::Add(y, hn::Set(d, 127.5f)));
   const V f = hn::Sub(y, hn::ConvertTo(d, hn::Sub(kb, hn::Set(di, 127))));
   const V t = hn::Mul(f, hn::Set(d, 0.69314718f));

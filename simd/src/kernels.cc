@@ -51,6 +51,9 @@ namespace tessera::simd {
 HWY_EXPORT(RasterTriangle);
 HWY_EXPORT(VisibilityTriangle);
 HWY_EXPORT(ResolveTile);
+HWY_EXPORT(InterpolateRow);
+HWY_EXPORT(SampleArray);
+HWY_EXPORT(ShadeArray);
 HWY_EXPORT(PowArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
@@ -80,11 +83,16 @@ struct Table {
       k.raster_triangle = HWY_DISPATCH_TABLE(RasterTriangle)[i];
       k.visibility_triangle = HWY_DISPATCH_TABLE(VisibilityTriangle)[i];
       k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
+      k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
+      k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
+      k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.compiled_target) continue;
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.interpolate_row ||
+          !k.sample_array || !k.shade_array || !k.compiled_target)
+        continue;
       by_bit[bit] = k;
       present[bit] = true;
     }

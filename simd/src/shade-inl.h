@@ -6,9 +6,13 @@
 #define TESSERA_SIMD_SHADE_INL_H_
 #endif
 
+#include <cstddef>
+
 #include <hwy/highway.h>
 
+#include "color-inl.h"
 #include "detmath-inl.h"
+#include "tessera/simd/arrays.h"
 #include "tessera/simd/shade.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -52,7 +56,7 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
                                     hn::Mul(hn::Set(d, light.attenuation[1]), dist)),
                             hn::Mul(hn::Set(d, light.attenuation[2]), dist2));
       const V f = hn::Div(one, att);
-      f_att = hn::IfThenElse(hn::Lt(f, one), f, one);
+      f_att = ClampHigh(f, one);
     }
     const V ndotl = Dot3(n, l);
     const auto lit = hn::Gt(ndotl, hn::Zero(d));
@@ -62,7 +66,7 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
     for (int i = 0; i < 3; ++i) r[i] = hn::Sub(hn::Mul(two_ndotl, n[i]), l[i]);
     const V rdotv = Dot3(r, v);
     const V spec = hn::Mul(hn::Set(d, lp.ks),
-                           Pow(d, hn::IfThenElse(hn::Gt(rdotv, hn::Zero(d)), rdotv, hn::Zero(d)),
+                           Pow(d, ClampLow(rdotv, hn::Zero(d)),
                                lp.shininess));
     const V diff = hn::Mul(hn::Set(d, lp.kd), ndotl);
     for (int c = 0; c < 3; ++c) {
@@ -71,6 +75,50 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
       s_out[c] = hn::IfThenElse(lit, hn::Add(s_out[c], hn::Mul(fi, spec)), s_out[c]);
     }
   }
+}
+
+// phongCombine() per lane: (Ia*ka * albedo + albedo * D) + S.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V PhongCombine(D d, float ambient_ka, V albedo, V dl, V sl) {
+  return hn::Add(hn::Add(hn::Mul(hn::Set(d, ambient_ka), albedo), hn::Mul(albedo, dl)), sl);
+}
+
+// ---- array form (arrays.h: shadeArrayTwin)
+template <class D>
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> ShadeFragments(D d, const ShadeArrays& in, const float* const* planes,
+                                                          size_t i) {
+  using V = hn::Vec<D>;
+  const V pos[3] = {hn::LoadU(d, planes[0] + i), hn::LoadU(d, planes[1] + i), hn::LoadU(d, planes[2] + i)};
+  V n[3] = {hn::LoadU(d, planes[3] + i), hn::LoadU(d, planes[4] + i), hn::LoadU(d, planes[5] + i)};
+  Normalize3(d, n);
+  V dl[3], sl[3], color[3];
+  PhongLight(d, *in.lighting, pos, n, dl, sl);
+  for (int c = 0; c < 3; ++c)
+    color[c] = PhongCombine(d, in.ambient_ka[c], hn::LoadU(d, planes[6 + c] + i), dl[c], sl[c]);
+  return PackRgb8(d, in.srgb, color);
+}
+
+HWY_NOINLINE void ShadeArray(const ShadeArrays& in, size_t count, uint32_t* rgba) {
+  const hn::ScalableTag<float> d;
+  const hn::RebindToUnsigned<decltype(d)> du;
+  constexpr size_t kLanes = HWY_MAX_BYTES / sizeof(float);  // lanes of this target, at most
+  const size_t n = hn::Lanes(d);
+  const float* planes[9] = {in.position[0], in.position[1], in.position[2], in.normal[0], in.normal[1],
+                            in.normal[2],   in.albedo[0],   in.albedo[1],   in.albedo[2]};
+  size_t i = 0;
+  for (; i + n <= count; i += n) hn::StoreU(ShadeFragments(d, in, planes, i), du, rgba + i);
+  if (i == count) return;
+  // The last partial vector from zero-padded copies.
+  const size_t rest = count - i;
+  HWY_ALIGN float pad[9][kLanes] = {};
+  const float* padded[9];
+  for (int p = 0; p < 9; ++p) {
+    for (size_t k = 0; k < rest; ++k) pad[p][k] = planes[p][i + k];
+    padded[p] = pad[p];
+  }
+  HWY_ALIGN uint32_t lanes[kLanes];
+  hn::Store(ShadeFragments(d, in, padded, 0), du, lanes);
+  for (size_t k = 0; k < rest; ++k) rgba[i + k] = lanes[k];
 }
 
 }  // namespace tessera::simd::HWY_NAMESPACE

@@ -8,8 +8,11 @@
 #define TESSERA_SIMD_TEXTURE_INL_H_
 #endif
 
+#include <cstddef>
+
 #include <hwy/highway.h>
 
+#include "color-inl.h"
 #include "detmath-inl.h"
 #include "tessera/simd/color.h"
 #include "tessera/simd/texture.h"
@@ -27,10 +30,7 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> LodFixed8(D d, V dudx, V dvdx, V dudy,
   const V ax = hn::Mul(dudx, w), bx = hn::Mul(dvdx, h), ay = hn::Mul(dudy, w), by = hn::Mul(dvdy, h);
   const V lx = hn::Add(hn::Mul(ax, ax), hn::Mul(bx, bx));
   const V ly = hn::Add(hn::Mul(ay, ay), hn::Mul(by, by));
-  V rho2 = hn::IfThenElse(hn::Gt(lx, ly), lx, ly);
-  const V lo = hn::Set(d, 2.9103830e-11f), hi = hn::Set(d, 3.4359738e10f);
-  rho2 = hn::IfThenElse(hn::Gt(rho2, lo), rho2, lo);
-  rho2 = hn::IfThenElse(hn::Lt(rho2, hi), rho2, hi);
+  const V rho2 = ClampHigh(ClampLow(ClampLow(lx, ly), hn::Set(d, 2.9103830e-11f)), hn::Set(d, 3.4359738e10f));
   const V lambda = hn::Mul(Log2(d, rho2), hn::Set(d, 0.5f));
   return hn::ConvertTo(di, hn::Mul(lambda, hn::Set(d, 256.0f)));
 }
@@ -38,16 +38,14 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> LodFixed8(D d, V dudx, V dvdx, V dudy,
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V ReduceCoord(D d, V u, Wrap wrap) {
   const V big = hn::Set(d, 16777216.0f);
-  u = hn::IfThenElse(hn::Gt(u, hn::Neg(big)), u, hn::Neg(big));
-  u = hn::IfThenElse(hn::Lt(u, big), u, big);
+  u = ClampHigh(ClampLow(u, hn::Neg(big)), big);
   switch (wrap) {
     case Wrap::kRepeat:
       return hn::Sub(u, hn::Floor(u));
     case Wrap::kMirroredRepeat:
       return hn::Sub(u, hn::Mul(hn::Set(d, 2.0f), hn::Floor(hn::Mul(u, hn::Set(d, 0.5f)))));
     case Wrap::kClampToEdge:
-      u = hn::IfThenElse(hn::Gt(u, hn::Set(d, -1.0f)), u, hn::Set(d, -1.0f));
-      return hn::IfThenElse(hn::Lt(u, hn::Set(d, 2.0f)), u, hn::Set(d, 2.0f));
+      return ClampHigh(ClampLow(u, hn::Set(d, -1.0f)), hn::Set(d, 2.0f));
   }
   return hn::Zero(d);
 }
@@ -58,7 +56,7 @@ HWY_INLINE VI WrapIndex(DI di, VI i, int32_t n, Wrap wrap) {
   switch (wrap) {
     case Wrap::kClampToEdge: {
       const VI last = hn::Set(di, n - 1);
-      return hn::IfThenElse(hn::Lt(i, zero), zero, hn::IfThenElse(hn::Gt(i, last), last, i));
+      return hn::Min(hn::Max(i, zero), last);  // integers: exact on every target
     }
     case Wrap::kRepeat:
       return hn::IfThenElse(hn::Lt(i, zero), hn::Add(i, vn),
@@ -80,36 +78,149 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) 
                                    hn::Set(d, 256.0f)));
 }
 
-// Four channels of 16-bit unorm texels, decoded through the view's tables. The linear table
-// is x * 257 by construction, so it is computed instead of gathered (alpha always is).
+// Raw RGBA8 texels (R in the low byte) at (x, y) of level l.
 template <class DU, class VI>
-HWY_INLINE void FetchTexels(DU du, const TextureView& t, const TexLevel& l, VI x, VI y,
-                            hn::Vec<DU> out[4]) {
+HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI x, VI y) {
   const hn::RebindToSigned<DU> di;
-  const VI index = hn::Add(hn::Mul(y, hn::Set(di, l.width)), x);
-  const auto texel = hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), index);
+  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), hn::Add(hn::Mul(y, hn::Set(di, l.width)), x));
+}
+
+#if HWY_TARGET == HWY_AVX3_DL
+// The sRGB decode table split into its low and high bytes, 256 each: VPERMI2B tables.
+struct SrgbBytes {
+  HWY_ALIGN uint8_t lo[256];
+  HWY_ALIGN uint8_t hi[256];
+  SrgbBytes() {
+    const uint32_t* table = srgbDecodeTable();
+    for (int i = 0; i < 256; ++i) lo[i] = uint8_t(table[i]), hi[i] = uint8_t(table[i] >> 8);
+  }
+};
+HWY_INLINE const SrgbBytes& srgbBytes() {
+  static const SrgbBytes bytes;
+  return bytes;
+}
+
+// The sRGB decode of every byte of 16 texels without gathers: VPERMI2B looks 64 bytes up in
+// a 128-entry table held in two registers (bit 6 picks the register), and bit 7 of each byte
+// picks one of two such lookups — four lookups and two blends give the low and the high byte
+// of every table entry, where three 16-lane gathers (48 table loads) did before.
+HWY_INLINE void SrgbDecodeBytes(const SrgbBytes& s, __m512i texel, __m512i* lo, __m512i* hi) {
+  const __mmask64 upper = _mm512_movepi8_mask(texel);
+  auto lookup = [&](const uint8_t* table) {
+    const __m512i t0 = _mm512_load_si512(table), t1 = _mm512_load_si512(table + 64);
+    const __m512i t2 = _mm512_load_si512(table + 128), t3 = _mm512_load_si512(table + 192);
+    return _mm512_mask_blend_epi8(upper, _mm512_permutex2var_epi8(t0, texel, t1),
+                                  _mm512_permutex2var_epi8(t2, texel, t3));
+  };
+  *lo = lookup(s.lo);
+  *hi = lookup(s.hi);
+}
+#endif
+
+// How a view's texels are decoded, decided once per call of the sampling kernels rather
+// than per fetch (the table comparisons and static-initialisation checks add up).
+struct TexelDecode {
+  enum Kind { kLinear, kSrgbBytes, kGather } kind;
+  const uint32_t* lut;  // kGather: the view's rgb_lut
+#if HWY_TARGET == HWY_AVX3_DL
+  const SrgbBytes* bytes = nullptr;  // kSrgbBytes
+#endif
+  explicit TexelDecode(const TextureView& t) : kind(kGather), lut(t.rgb_lut) {
+    if (t.rgb_lut == colorTables().linear_decode) kind = kLinear;
+#if HWY_TARGET == HWY_AVX3_DL
+    else if (t.rgb_lut == colorTables().srgb_decode) kind = kSrgbBytes, bytes = &srgbBytes();
+#endif
+  }
+};
+
+// The four channels of raw texels as 16-bit unorm, through the view's tables. The linear
+// table is x * 257 by construction, so it is computed instead of gathered (alpha always is).
+template <class DU>
+HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, hn::Vec<DU> out[4]) {
+  const hn::RebindToSigned<DU> di;
   const auto byte = hn::Set(du, 255u);
   const auto k257 = hn::Set(du, 257u);
+  out[3] = hn::Mul(hn::ShiftRight<24>(texel), k257);
   const hn::Vec<DU> c[3] = {hn::And(texel, byte), hn::And(hn::ShiftRight<8>(texel), byte),
                             hn::And(hn::ShiftRight<16>(texel), byte)};
-  const bool linear = t.rgb_lut == linearDecodeTable();
-  for (int i = 0; i < 3; ++i)
-    out[i] = linear ? hn::Mul(c[i], k257) : hn::GatherIndex(du, t.rgb_lut, hn::BitCast(di, c[i]));
-  out[3] = hn::Mul(hn::ShiftRight<24>(texel), k257);
+  if (dec.kind == TexelDecode::kLinear) {
+    for (int i = 0; i < 3; ++i) out[i] = hn::Mul(c[i], k257);
+    return;
+  }
+#if HWY_TARGET == HWY_AVX3_DL
+  if constexpr (hn::MaxLanes(DU()) == 16) {
+    if (dec.kind == TexelDecode::kSrgbBytes) {
+      __m512i lo, hi;
+      SrgbDecodeBytes(*dec.bytes, texel.raw, &lo, &hi);
+      const hn::Vec<DU> vlo{lo}, vhi{hi};
+      const auto high = hn::Set(du, 0xFF00u);
+      out[0] = hn::Or(hn::And(vlo, byte), hn::And(hn::ShiftLeft<8>(vhi), high));
+      out[1] = hn::Or(hn::And(hn::ShiftRight<8>(vlo), byte), hn::And(vhi, high));
+      out[2] = hn::Or(hn::And(hn::ShiftRight<16>(vlo), byte), hn::And(hn::ShiftRight<8>(vhi), high));
+      return;
+    }
+  }
+#endif
+  for (int i = 0; i < 3; ++i) out[i] = hn::GatherIndex(du, dec.lut, hn::BitCast(di, c[i]));
+}
+
+template <class DU, class VI>
+HWY_INLINE void FetchTexels(DU du, const TexelDecode& dec, const TexLevel& l, VI x, VI y,
+                            hn::Vec<DU> out[4]) {
+  DecodeTexels(du, dec, GatherTexels(du, l, x, y), out);
 }
 
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexLevel& l, V us, V vs,
+HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const auto x = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width)), l.width, t.sampler.wrap_s);
   const auto y = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height)), l.height, t.sampler.wrap_t);
-  FetchTexels(du, t, l, x, y, out);
+  FetchTexels(du, dec, l, x, y, out);
+}
+
+// The 2x2 texels of bilinear filtering. Where no lane wraps between its two columns
+// (xb = xa + 1: all but the lanes on a texture's last column), each row's two texels are
+// adjacent in memory and one 64-bit gather fetches both: half the gathered elements.
+template <class DU, class VI>
+HWY_INLINE void FetchTexelPairs(DU du, const TexelDecode& dec, const TexLevel& l, VI xa, VI xb, VI ya, VI yb,
+                                hn::Vec<DU> t00[4], hn::Vec<DU> t10[4], hn::Vec<DU> t01[4],
+                                hn::Vec<DU> t11[4]) {
+#if HWY_TARGET != HWY_SCALAR
+  const hn::RebindToSigned<DU> di;
+  if (hn::AllTrue(di, hn::Eq(xb, hn::Add(xa, hn::Set(di, 1))))) {
+    const hn::Repartition<uint64_t, DU> du64;
+    const hn::Repartition<int64_t, DU> di64;
+    const hn::Half<decltype(di)> dh;
+    const uint64_t* base = reinterpret_cast<const uint64_t*>(l.rgba);
+    // Byte offsets (64-bit: 4 * index may exceed 2^31): texel indices may be odd, so the
+    // 8-byte loads are at 4-byte granularity.
+    auto pairs = [&](VI y, hn::Vec<DU>* left, hn::Vec<DU>* right) {
+      const VI index = hn::Add(hn::Mul(y, hn::Set(di, l.width)), xa);
+      const auto lo = hn::GatherOffset(du64, base, hn::ShiftLeft<2>(hn::PromoteTo(di64, hn::LowerHalf(dh, index))));
+      const auto hi = hn::GatherOffset(du64, base, hn::ShiftLeft<2>(hn::PromoteTo(di64, hn::UpperHalf(dh, index))));
+      *left = hn::ConcatEven(du, hn::BitCast(du, hi), hn::BitCast(du, lo));  // texel xa
+      *right = hn::ConcatOdd(du, hn::BitCast(du, hi), hn::BitCast(du, lo));  // texel xa + 1
+    };
+    hn::Vec<DU> r00, r10, r01, r11;
+    pairs(ya, &r00, &r10);
+    pairs(yb, &r01, &r11);
+    DecodeTexels(du, dec, r00, t00);
+    DecodeTexels(du, dec, r10, t10);
+    DecodeTexels(du, dec, r01, t01);
+    DecodeTexels(du, dec, r11, t11);
+    return;
+  }
+#endif
+  FetchTexels(du, dec, l, xa, ya, t00);
+  FetchTexels(du, dec, l, xb, ya, t10);
+  FetchTexels(du, dec, l, xa, yb, t01);
+  FetchTexels(du, dec, l, xb, yb, t11);
 }
 
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexLevel& l, V us, V vs,
+HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
                                hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
@@ -125,52 +236,68 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexLevel& l, V u
   const auto ya = WrapIndex(di, y0, l.height, t.sampler.wrap_t);
   const auto yb = WrapIndex(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
   hn::Vec<decltype(du)> t00[4], t10[4], t01[4], t11[4];
-  FetchTexels(du, t, l, xa, ya, t00);
-  FetchTexels(du, t, l, xb, ya, t10);
-  FetchTexels(du, t, l, xa, yb, t01);
-  FetchTexels(du, t, l, xb, yb, t11);
-  const auto w256 = hn::Set(du, 256u);
-  const auto ifx = hn::Sub(w256, fx), ify = hn::Sub(w256, fy);
+  FetchTexelPairs(du, dec, l, xa, xb, ya, yb, t00, t10, t01, t11);
+  // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
+  // exact modulo 2^32, and every result here is below 2^32), with one multiply, not two.
+  const auto round = hn::Set(du, 32768u);
   for (int c = 0; c < 4; ++c) {
-    const auto top = hn::Add(hn::Mul(t00[c], ifx), hn::Mul(t10[c], fx));
-    const auto bot = hn::Add(hn::Mul(t01[c], ifx), hn::Mul(t11[c], fx));
-    out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::Mul(top, ify), hn::Mul(bot, fy)), hn::Set(du, 32768u)));
+    const auto top = hn::Add(hn::ShiftLeft<8>(t00[c]), hn::Mul(hn::Sub(t10[c], t00[c]), fx));
+    const auto bot = hn::Add(hn::ShiftLeft<8>(t01[c]), hn::Mul(hn::Sub(t11[c], t01[c]), fx));
+    out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy)), round));
   }
 }
 
-// Samples, for the lanes in `active`, the level given per lane in `level`, with bilinear
-// filtering where `linear` is set and nearest elsewhere. Other lanes are left unchanged.
+// Level lv for every lane: bilinear where `linear`, nearest elsewhere.
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleLevels(D d, const TextureView& t, hn::Vec<hn::RebindToSigned<D>> level,
+HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& lv, bool all_linear,
+                            bool all_nearest, hn::Mask<D> linear, V us, V vs,
+                            hn::Vec<hn::RebindToUnsigned<D>> s[4]) {
+  const hn::RebindToUnsigned<D> du;
+  if (all_linear) {
+    SampleBilinear(d, t, dec, lv, us, vs, s);
+  } else if (all_nearest) {
+    SampleNearest(d, t, dec, lv, us, vs, s);
+  } else {
+    hn::Vec<decltype(du)> b[4];
+    SampleBilinear(d, t, dec, lv, us, vs, s);
+    SampleNearest(d, t, dec, lv, us, vs, b);
+    for (int c = 0; c < 4; ++c) s[c] = hn::IfThenElse(hn::RebindMask(du, linear), s[c], b[c]);
+  }
+}
+
+// Samples, for the lanes in `active` (at least one), the level given per lane in `level`,
+// with bilinear filtering where `linear` is set and nearest elsewhere. Other lanes: any value.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, hn::Vec<hn::RebindToSigned<D>> level,
                              hn::Mask<D> linear, V us, V vs, hn::Mask<D> active,
                              hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const bool all_linear = hn::AllTrue(d, hn::Or(linear, hn::Not(active)));
   const bool all_nearest = hn::AllFalse(d, hn::And(linear, active));
-  while (!hn::AllFalse(d, active)) {
-    const int32_t l = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
-    const auto here = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), active);
-    const TexLevel& lv = t.levels[l];
+  int32_t l = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
+  auto here = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), active);
+  // The common case, all active lanes on one level: sampled straight into `out`, without
+  // merging lanes (merges of arrays kept in memory cost store-forwarding stalls).
+  if (hn::AllTrue(d, hn::Or(here, hn::Not(active)))) {
+    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, out);
+    return;
+  }
+  for (int c = 0; c < 4; ++c) out[c] = hn::Zero(du);
+  for (;;) {
     hn::Vec<decltype(du)> s[4];
-    if (all_linear) {
-      SampleBilinear(d, t, lv, us, vs, s);
-    } else if (all_nearest) {
-      SampleNearest(d, t, lv, us, vs, s);
-    } else {
-      hn::Vec<decltype(du)> b[4];
-      SampleBilinear(d, t, lv, us, vs, s);
-      SampleNearest(d, t, lv, us, vs, b);
-      for (int c = 0; c < 4; ++c) s[c] = hn::IfThenElse(hn::RebindMask(du, linear), s[c], b[c]);
-    }
+    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
     for (int c = 0; c < 4; ++c) out[c] = hn::IfThenElse(hn::RebindMask(du, here), s[c], out[c]);
     active = hn::AndNot(here, active);
+    if (hn::AllFalse(d, active)) return;
+    l = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
+    here = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), active);
   }
 }
 
-// sampleTexture() of texture.h per lane, for the lanes in `active` (others: zero).
+// sampleTexture() of texture.h per lane, for the lanes in `active` (others: any value).
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleTexture(D d, const TextureView& t, V u, V v,
+HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec, V u, V v,
                               hn::Vec<hn::RebindToSigned<D>> lod8, hn::Mask<D> active,
                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
@@ -187,7 +314,7 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, V u, V v,
       break;
     case MipMode::kNearest: {
       const auto l = hn::ShiftRight<8>(hn::Add(lod8, hn::Set(di, 127)));
-      level = hn::IfThenElse(mag, zero, hn::IfThenElse(hn::Lt(l, last), l, last));
+      level = hn::IfThenElse(mag, zero, hn::Min(l, last));
       break;
     }
     case MipMode::kLinear: {
@@ -202,18 +329,48 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, V u, V v,
   const hn::Mask<D> linear =
       mag_linear == min_linear ? (mag_linear ? hn::FirstN(d, hn::Lanes(d)) : hn::FirstN(d, 0))
                                : hn::RebindMask(d, mag_linear ? mag : hn::Not(mag));
-  for (int c = 0; c < 4; ++c) out[c] = hn::Zero(du);
-  SampleLevels(d, t, level, linear, us, vs, active, out);
+  if (hn::AllFalse(d, active)) return;
+  SampleLevels(d, t, dec, level, linear, us, vs, active, out);
   const auto blend = hn::And(hn::RebindMask(d, hn::Gt(f, zero)), active);
   if (hn::AllFalse(d, blend)) return;
   hn::Vec<decltype(du)> b[4];
-  for (int c = 0; c < 4; ++c) b[c] = hn::Zero(du);
-  SampleLevels(d, t, hn::Add(level, hn::Set(di, 1)), linear, us, vs, blend, b);
+  SampleLevels(d, t, dec, hn::Add(level, hn::Set(di, 1)), linear, us, vs, blend, b);
   const auto fu = hn::BitCast(du, f);
-  const auto ifu = hn::Sub(hn::Set(du, 256u), fu);
-  for (int c = 0; c < 4; ++c) {
-    const auto mixed = hn::ShiftRight<8>(hn::Add(hn::Add(hn::Mul(out[c], ifu), hn::Mul(b[c], fu)), hn::Set(du, 128u)));
+  for (int c = 0; c < 4; ++c) {  // a * (256 - f) + b * f as in SampleBilinear
+    const auto mixed = hn::ShiftRight<8>(
+        hn::Add(hn::Add(hn::ShiftLeft<8>(out[c]), hn::Mul(hn::Sub(b[c], out[c]), fu)), hn::Set(du, 128u)));
     out[c] = hn::IfThenElse(hn::RebindMask(du, blend), mixed, out[c]);
+  }
+}
+
+// ---- array form (arrays.h: sampleArrayTwin)
+HWY_NOINLINE void SampleArray(const TextureView& t, const float* u, const float* v,
+                              const int32_t* lod8, size_t count, uint32_t* texels,
+                              size_t plane_stride) {
+  const hn::ScalableTag<float> d;
+  const hn::RebindToSigned<decltype(d)> di;
+  const hn::RebindToUnsigned<decltype(d)> du;
+  constexpr size_t kLanes = HWY_MAX_BYTES / sizeof(float);  // lanes of this target, at most
+  const size_t n = hn::Lanes(d);
+  const auto all = hn::FirstN(d, n);
+  hn::Vec<decltype(du)> out[4];
+  const TexelDecode dec(t);
+  size_t i = 0;
+  for (; i + n <= count; i += n) {
+    SampleTexture(d, t, dec, hn::LoadU(d, u + i), hn::LoadU(d, v + i), hn::LoadU(di, lod8 + i), all, out);
+    for (int c = 0; c < 4; ++c) hn::StoreU(out[c], du, texels + size_t(c) * plane_stride + i);
+  }
+  if (i == count) return;
+  // The last partial vector from zero-padded copies; only `count - i` lanes are active.
+  const size_t rest = count - i;
+  HWY_ALIGN float us[kLanes] = {}, vs[kLanes] = {};
+  HWY_ALIGN int32_t ls[kLanes] = {};
+  HWY_ALIGN uint32_t lanes[kLanes];
+  for (size_t k = 0; k < rest; ++k) us[k] = u[i + k], vs[k] = v[i + k], ls[k] = lod8[i + k];
+  SampleTexture(d, t, dec, hn::Load(d, us), hn::Load(d, vs), hn::Load(di, ls), hn::FirstN(d, rest), out);
+  for (int c = 0; c < 4; ++c) {
+    hn::Store(out[c], du, lanes);
+    for (size_t k = 0; k < rest; ++k) texels[size_t(c) * plane_stride + i + k] = lanes[k];
   }
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tessera/simd/arrays.h"
 #include "tessera/simd/raster.h"
 
 namespace tessera::simd {
@@ -25,6 +26,14 @@ struct Kernels {
   void (*visibility_triangle)(const TriangleSetup& t, uint32_t record, const TileTarget& tile);
   void (*resolve_tile)(const TriangleSetup* records, const uint32_t* record_draw,
                        const DrawParams* params, const TileTarget& tile);
+  // Array forms of the kernel families, for tests and benchmarks against their scalar twins
+  // (contracts and twins in arrays.h). Each runs the code the tile kernels above run; the
+  // coverage family's array form is visibility_triangle itself.
+  void (*interpolate_row)(const TriangleSetup& t, int32_t x, int32_t y, int32_t count, int32_t first,
+                          int32_t varying_count, float* out, size_t plane_stride);
+  void (*sample_array)(const TextureView& t, const float* u, const float* v, const int32_t* lod8,
+                       size_t count, uint32_t* texels, size_t plane_stride);
+  void (*shade_array)(const ShadeArrays& in, size_t count, uint32_t* rgba);
   // Array forms of the vector math, for tests and benchmarks against the scalar twins.
   void (*pow_array)(const float* x, float n, float* out, size_t count);
   void (*log2_array)(const float* x, float* out, size_t count);

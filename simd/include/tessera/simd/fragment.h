@@ -26,6 +26,30 @@ inline float fragmentDepth(const TriangleSetup& t, int32_t px, int32_t py) {
   return z < 1.0f ? z : 1.0f;
 }
 
+// The deferred renderer's visibility pass over the pixels x_lo..x_hi, y_lo..y_hi of `tile`
+// (inside t's bounding box): pixels inside t whose depth passes LESS take the depth and
+// `record`; coverage and passing pixels are counted when the tile asks. The reference's
+// rasterize() loop without the shading; returns the pixels that passed.
+inline uint64_t visibilityPixels(const TriangleSetup& t, uint32_t record, const TileTarget& tile,
+                                 int32_t x_lo, int32_t y_lo, int32_t x_hi, int32_t y_hi) {
+  uint64_t shaded = 0;
+  for (int32_t py = y_lo; py <= y_hi; ++py) {
+    for (int32_t px = x_lo; px <= x_hi; ++px) {
+      const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
+      if (edgeValue(t, 0, cx, cy) < 0 || edgeValue(t, 1, cx, cy) < 0 || edgeValue(t, 2, cx, cy) < 0)
+        continue;
+      if (tile.coverage_count) ++tile.coverage_count[size_t(py) * size_t(tile.frame_width) + size_t(px)];
+      const size_t i = size_t(py - tile.y0) * size_t(tile.stride) + size_t(px - tile.x0);
+      const float z = fragmentDepth(t, px, py);
+      if (!(z < tile.depth[i])) continue;
+      tile.depth[i] = z;
+      tile.ids[i] = record;
+      ++shaded;
+    }
+  }
+  return shaded;
+}
+
 // uv of varying pair k at a pixel centre.
 inline void fragmentUv(const TriangleSetup& t, int32_t k, int32_t px, int32_t py, float uv[2]) {
   const float dx = pixelDx(t, px), dy = pixelDy(t, py);

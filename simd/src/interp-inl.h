@@ -1,0 +1,152 @@
+// Interpolation family: plane equations evaluated at N pixel centres per vector, and the
+// perspective-correct varyings (one division per pixel) — evalPlane(), pixelDx/Dy() and
+// shadeFragment()'s varying() of fragment.h, lane by lane in their order of operations.
+//
+// A span's triangle data comes either from one triangle for every lane (UniformTri:
+// broadcasts) or from each lane's own triangle (GatheredTri: gathers, deferred shading).
+#if defined(TESSERA_SIMD_INTERP_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TESSERA_SIMD_INTERP_INL_H_
+#undef TESSERA_SIMD_INTERP_INL_H_
+#else
+#define TESSERA_SIMD_INTERP_INL_H_
+#endif
+
+#include <cstddef>
+#include <cstring>
+
+#include <hwy/highway.h>
+
+#include "tessera/simd/raster.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace tessera::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// Kernels are templates over the float descriptor D: full vectors for most triangles,
+// 4 lanes for narrow ones (the same per-lane operations, so the same bits).
+#define TESSERA_TAGS(D)              \
+  const hn::RebindToSigned<D> di;    \
+  const hn::RebindToUnsigned<D> du;  \
+  (void)di;                          \
+  (void)du
+constexpr size_t kMaxLanes = 64 / sizeof(float);  // the widest target: AVX-512
+
+// first, first + 1, ... per lane. Highway 1.0.3's Iota(d, first) writes the lanes to the
+// stack one by one and reloads them as a vector — a store-forwarding stall on every call,
+// which was a fifth of the coverage kernel's time; this is one broadcast and one add.
+HWY_ALIGN constexpr int32_t kLaneIndex[kMaxLanes] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+template <class DI>
+HWY_INLINE hn::Vec<DI> LaneIota(DI di, hn::TFromD<DI> first) {
+  const hn::RebindToSigned<DI> ds;
+  return hn::Add(hn::Set(di, first), hn::BitCast(di, hn::Load(ds, kLaneIndex)));
+}
+
+// Offsets, in floats, of the fields the fragment computation reads from a TriangleSetup.
+constexpr size_t kOffOriginX = offsetof(TriangleSetup, origin_x) / 4;
+constexpr size_t kOffOriginY = offsetof(TriangleSetup, origin_y) / 4;
+constexpr size_t kOffZ = offsetof(TriangleSetup, z) / 4;
+constexpr size_t kOffInvW = offsetof(TriangleSetup, inv_w) / 4;
+constexpr size_t kOffAttr = offsetof(TriangleSetup, attr) / 4;
+constexpr size_t kOffFlatD = offsetof(TriangleSetup, flat_d) / 4;
+constexpr size_t kOffFlatS = offsetof(TriangleSetup, flat_s) / 4;
+constexpr size_t kOffBack = offsetof(TriangleSetup, back_facing) / 4;
+constexpr size_t kRecordFloats = sizeof(TriangleSetup) / 4;
+static_assert(sizeof(TriangleSetup) % 4 == 0, "records are gathered as 32-bit words");
+static_assert(sizeof(Plane) == 12, "a plane is three floats");
+
+// One triangle for every lane (forward shading).
+template <class D>
+struct UniformTri {
+  const float* record;
+  explicit UniformTri(const TriangleSetup& t) : record(reinterpret_cast<const float*>(&t)) {}
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const { return hn::Set(d, record[offset]); }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const {
+    return hn::FirstN(d, reinterpret_cast<const TriangleSetup*>(record)->back_facing ? hn::Lanes(d) : 0);
+  }
+};
+
+// Each lane its own triangle, gathered from the batch's records (deferred shading).
+template <class D>
+struct GatheredTri {
+  const float* records;
+  hn::Vec<hn::RebindToSigned<D>> base;  // record index * kRecordFloats per lane
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const {
+    const hn::RebindToSigned<D> di;
+    return hn::GatherIndex(d, records, hn::Add(base, hn::Set(di, int32_t(offset))));
+  }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const {
+    const hn::RebindToSigned<D> di;
+    const auto v = hn::BitCast(di, at(d, kOffBack));
+    return hn::RebindMask(d, hn::Not(hn::Eq(v, hn::Zero(di))));
+  }
+};
+
+// evalPlane() per lane: (a0 + dadx * dx) + dady * dy.
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> EvalPlane(D d, const Tri& tri, size_t offset, hn::Vec<D> dx, hn::Vec<D> dy) {
+  return hn::Add(hn::Add(tri.at(d, offset), hn::Mul(tri.at(d, offset + 1), dx)),
+                 hn::Mul(tri.at(d, offset + 2), dy));
+}
+
+// pixelDx / pixelDy per lane: (float(p) + 0.5) - origin.
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> LaneDx(D d, const Tri& tri, hn::Vec<hn::RebindToSigned<D>> px) {
+  return hn::Sub(hn::Add(hn::ConvertTo(d, px), hn::Set(d, 0.5f)), tri.at(d, kOffOriginX));
+}
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> LaneDy(D d, const Tri& tri, int32_t py) {
+  return hn::Sub(hn::Set(d, float(py) + 0.5f), tri.at(d, kOffOriginY));
+}
+
+// The perspective-correct varyings of the pixels px of one row (dy = LaneDy of the row):
+// w = 1 / (1/w plane), one division per pixel; varying(k) = (varying k / w plane) * w.
+template <class D, class Tri>
+struct Perspective {
+  hn::Vec<D> dx, dy, w;
+  HWY_INLINE Perspective(D d, const Tri& tri, hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<D> row_dy)
+      : dx(LaneDx(d, tri, px)), dy(row_dy),
+        w(hn::Div(hn::Set(d, 1.0f), EvalPlane(d, tri, kOffInvW, dx, row_dy))) {}
+  HWY_INLINE hn::Vec<D> varying(D d, const Tri& tri, size_t k) const {
+    return hn::Mul(EvalPlane(d, tri, kOffAttr + 3 * k, dx, dy), w);
+  }
+};
+
+// uv of varying pair k at pixel columns qx of row qy: fragmentUv() per lane.
+template <class D, class Tri>
+HWY_INLINE void QuadUv(D d, const Tri& tri, int32_t k, hn::Vec<hn::RebindToSigned<D>> qx,
+                       int32_t qy, hn::Vec<D> uv[2]) {
+  const Perspective<D, Tri> at(d, tri, qx, LaneDy(d, tri, qy));
+  uv[0] = at.varying(d, tri, size_t(k));
+  uv[1] = at.varying(d, tri, size_t(k) + 1);
+}
+
+// ---- array form (arrays.h: interpolateRowTwin)
+HWY_NOINLINE void InterpolateRow(const TriangleSetup& t, int32_t x, int32_t y, int32_t count,
+                                 int32_t first, int32_t varying_count, float* out,
+                                 size_t plane_stride) {
+  const hn::ScalableTag<float> d;
+  using D = decltype(d);
+  TESSERA_TAGS(D);
+  const int32_t n = int32_t(hn::Lanes(d));
+  const UniformTri<D> tri(t);
+  const hn::Vec<D> dy = LaneDy(d, tri, y);
+  int32_t i = 0;
+  for (; i + n <= count; i += n) {
+    const Perspective<D, UniformTri<D>> at(d, tri, LaneIota(di, x + i), dy);
+    for (int32_t a = 0; a < varying_count; ++a)
+      hn::StoreU(at.varying(d, tri, size_t(first + a)), d, out + size_t(a) * plane_stride + size_t(i));
+  }
+  if (i == count) return;
+  // The last partial vector: whole-vector arithmetic, only `count - i` lanes copied out.
+  const Perspective<D, UniformTri<D>> at(d, tri, LaneIota(di, x + i), dy);
+  HWY_ALIGN float lanes[kMaxLanes];
+  for (int32_t a = 0; a < varying_count; ++a) {
+    hn::Store(at.varying(d, tri, size_t(first + a)), d, lanes);
+    std::memcpy(out + size_t(a) * plane_stride + size_t(i), lanes, size_t(count - i) * sizeof(float));
+  }
+}
+
+}  // namespace tessera::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // TESSERA_SIMD_INTERP_INL_H_
