@@ -23,7 +23,11 @@
 //                                         frame benchmarks), 4lights (2 attenuated point + 2
 //                                         directional)
 //
-//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade)/'
+//   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
+//                                         mesh1.5 (1.5-pixel cells: half cover no pixel
+//                                         centre), mesh4 (4-pixel cells); twin: cullTriangle()
+//
+//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|cull)/'
 //                             --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cmath>
@@ -38,6 +42,7 @@
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/color.h"
 #include "tessera/simd/dispatch.h"
+#include "tessera/simd/setup.h"
 
 namespace {
 
@@ -302,6 +307,53 @@ void shadeBenchmark(benchmark::State& state, int light_count, const Kernels* ker
 }
 
 // ---------------------------------------------------------------------------------------------
+// Cull: a dense mesh's triangles (a jittered grid of `cell`/256-pixel cells, two triangles
+// each, over the frame, vertex fields strided as in the engine's 12-byte screen vertices);
+// at cell 384 (1.5 pixels) about half cover no pixel centre. Items: triangles.
+
+struct CullSet {
+  std::vector<int32_t> words;  // x, y, outcode per vertex
+  std::vector<uint32_t> indices;
+  simd::ScreenVertices v{};
+  simd::CullParams p{kFrameW, kFrameH, true, false};
+  explicit CullSet(int32_t cell) {
+    std::mt19937 rng(4321);
+    const int32_t cols = 160, rows = 100;  // 32k triangles: the vertices stay in L2
+    for (int32_t r = 0; r <= rows; ++r)
+      for (int32_t c = 0; c <= cols; ++c) {
+        words.push_back(600 * 256 + c * cell + int32_t(rng() % 64) - 32);
+        words.push_back(400 * 256 + r * cell + int32_t(rng() % 64) - 32);
+        words.push_back(0);
+      }
+    for (uint32_t r = 0; r < uint32_t(rows); ++r)
+      for (uint32_t c = 0; c < uint32_t(cols); ++c) {
+        const uint32_t a = r * (cols + 1) + c, b = a + 1, d = a + uint32_t(cols) + 1, e = d + 1;
+        for (uint32_t i : {a, d, b, b, d, e}) indices.push_back(i);  // counter-clockwise on screen
+      }
+    v = {words.data(), words.data() + 1, reinterpret_cast<const uint32_t*>(words.data() + 2), 3};
+  }
+  size_t triangles() const { return indices.size() / 3; }
+};
+
+void cullBenchmark(benchmark::State& state, int32_t cell, const Kernels* kernels) {
+  const CullSet set(cell);
+  std::vector<uint8_t> codes(set.triangles());
+  for (auto _ : state) {
+    if (kernels) {
+      kernels->cull_triangles(set.indices.data(), set.triangles(), set.v, set.p, codes.data());
+    } else {
+      for (size_t t = 0; t < set.triangles(); ++t) {
+        const uint32_t* tri = &set.indices[3 * t];
+        codes[t] = simd::cullTriangle(set.v, tri[0], tri[1], tri[2], set.p);
+      }
+    }
+    benchmark::DoNotOptimize(codes.data());
+    benchmark::ClobberMemory();
+  }
+  label(state, kernels, int64_t(set.triangles()));
+}
+
+// ---------------------------------------------------------------------------------------------
 // Registration: every variant on every target this CPU runs, then its twin.
 
 using Body = std::function<void(benchmark::State&, const Kernels*)>;
@@ -337,6 +389,11 @@ void registerFamily(const std::string& family, const std::string& variant, const
   for (const auto& c : shade) {
     const int lights = c.second;
     registerFamily("shade", c.first, [lights](benchmark::State& s, const Kernels* k) { shadeBenchmark(s, lights, k); });
+  }
+  const std::pair<const char*, int32_t> cull[] = {{"mesh1.5", 384}, {"mesh4", 1024}};
+  for (const auto& c : cull) {
+    const int32_t cell = c.second;
+    registerFamily("cull", c.first, [cell](benchmark::State& s, const Kernels* k) { cullBenchmark(s, cell, k); });
   }
   return true;
 }();

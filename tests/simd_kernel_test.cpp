@@ -242,6 +242,7 @@ TEST_P(Kernels, ReportsItsOwnTarget) {
   EXPECT_NE(kernels->raster_triangle, nullptr);
   EXPECT_NE(kernels->visibility_triangle, nullptr);
   EXPECT_NE(kernels->resolve_tile, nullptr);
+  EXPECT_NE(kernels->cull_triangles, nullptr);
   EXPECT_NE(kernels->interpolate_row, nullptr);
   EXPECT_NE(kernels->sample_array, nullptr);
   EXPECT_NE(kernels->shade_array, nullptr);
@@ -387,6 +388,81 @@ simd::Plane randomPlane(Gen& g, float scale, float slope) {
   if (g.chance(0.05f)) p.dady = specialFloat(g);
   if (g.chance(0.05f)) p.dadx = p.dady = 0.0f;
   return p;
+}
+
+// ---- cull (setup.h): cull_triangles against cullTriangle(), the scalar rule the
+// reference's set-up runs
+
+TEST_P(Kernels, CullMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  ASSERT_NE(kernels->cull_triangles, nullptr);
+  Gen g(24680);
+  constexpr size_t kStride = 5;  // words per vertex: the fields are strided, as in ClipVertex
+  int codes_seen[3] = {}, tiny_kept = 0, tiny_dropped = 0;
+  for (int config = 0; config < 60; ++config) {
+    simd::CullParams p{};
+    p.width = g.range(1, 2000);
+    p.height = g.range(1, 1200);
+    p.cull_back = g.chance(0.5f);
+    p.mirrored = g.chance(0.5f);
+    const size_t count = g.below(700) + 1;  // any length: blocks of 64, vectors, remainders
+    std::vector<int32_t> words(3 * count * kStride + 1, 0x5A5A5A5A);
+    std::vector<uint32_t> indices(3 * count);
+    std::vector<bool> tiny(count);
+    // Each triangle has its own vertices, in shuffled order (the kernel's loads are random).
+    std::vector<uint32_t> order(3 * count);
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), g.rng);
+    const int32_t lo = -32768 * 256, hi = 49152 * 256;  // the 16.8 snap's clamp
+    for (size_t t = 0; t < count; ++t) {
+      const int kind = int(g.below(5));
+      tiny[t] = kind <= 1;
+      // A corner: mostly in or near the frame, on a pixel centre or within a few 1/256 of one.
+      int32_t cx = g.range(-3 * 256, (p.width + 3) * 256), cy = g.range(-3 * 256, (p.height + 3) * 256);
+      if (g.chance(0.5f)) cx = (cx & ~255) + 128 + g.range(-2, 2), cy = (cy & ~255) + 128 + g.range(-2, 2);
+      for (int k = 0; k < 3; ++k) {
+        int32_t x = cx, y = cy;
+        switch (kind) {
+          case 0: x += g.range(-300, 300), y += g.range(-300, 300); break;   // about a pixel
+          case 1: x += g.range(-600, 600), y += g.range(-600, 600); break;   // a 2x2 box or so
+          case 2: x += g.range(-20000, 20000), y += g.range(-20000, 20000); break;
+          case 3: x = g.range(lo, hi), y = g.range(lo, hi); break;  // anywhere, extremes too
+          default:                                                  // degenerate and axis-aligned
+            if (k > 0) x = g.chance(0.5f) ? cx : cx + g.range(-512, 512), y = g.chance(0.5f) ? cy : cy + g.range(-512, 512);
+        }
+        if (g.chance(0.02f)) x = g.chance(0.5f) ? lo : hi;
+        if (g.chance(0.02f)) y = g.chance(0.5f) ? lo : hi;
+        x = std::clamp(x, lo, hi);
+        y = std::clamp(y, lo, hi);
+        const uint32_t v = order[3 * t + k];
+        words[v * kStride + 1] = x;
+        words[v * kStride + 3] = y;
+        words[v * kStride + 4] = g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0;  // outcode
+        indices[3 * t + k] = v;
+      }
+    }
+    const simd::ScreenVertices v{words.data() + 1, words.data() + 3,
+                                 reinterpret_cast<const uint32_t*>(words.data() + 4), kStride};
+    std::vector<uint8_t> got(count + 1, 0xEE);
+    kernels->cull_triangles(indices.data(), count, v, p, got.data());
+    EXPECT_EQ(got[count], 0xEE) << "wrote past the last code";
+    for (size_t t = 0; t < count; ++t) {
+      const uint32_t* tri = &indices[3 * t];
+      const simd::CullCode want = simd::cullTriangle(v, tri[0], tri[1], tri[2], p);
+      ASSERT_EQ(int(got[t]), int(want))
+          << "triangle " << t << " of " << count << ": (" << v.x[tri[0] * kStride] << ", " << v.y[tri[0] * kStride]
+          << ") (" << v.x[tri[1] * kStride] << ", " << v.y[tri[1] * kStride] << ") (" << v.x[tri[2] * kStride] << ", "
+          << v.y[tri[2] * kStride] << ") in 16.8, frame " << p.width << "x" << p.height << ", cull_back "
+          << p.cull_back << ", mirrored " << p.mirrored;
+      ++codes_seen[want];
+      if (tiny[t] && want == simd::kCullSetup) ++tiny_kept;
+      if (tiny[t] && want == simd::kCullDrop) ++tiny_dropped;
+    }
+  }
+  for (int c = 0; c < 3; ++c) EXPECT_GT(codes_seen[c], 100) << "code " << c << " rarely generated";
+  EXPECT_GT(tiny_kept, 100);
+  EXPECT_GT(tiny_dropped, 100);
 }
 
 // ---- coverage

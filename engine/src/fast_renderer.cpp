@@ -89,6 +89,15 @@ struct TileRect {  // the tiles a record's bounding box overlaps, inclusive
   uint16_t x0, y0, x1, y1;
 };
 
+// What the cull kernel reads of a vertex, copied out of the 140-byte ClipVertex while it is
+// still in cache: a dense mesh's vertices outgrow the caches, and the cull reads every
+// vertex of every triangle, the set-up only the survivors'.
+struct ScreenVertex {
+  int32_t x, y;
+  uint32_t outcode;
+};
+simd::ScreenVertices screenVertices(const ScreenVertex* v) { return {&v->x, &v->y, &v->outcode, 3}; }
+
 simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
                             const RenderOptions& options, uint64_t* shaded) {
   simd::TileTarget t;
@@ -112,7 +121,7 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 struct FastArena {
   explicit FastArena(const Allocator* h)
       : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
-        verts(h), vertex_base(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
+        verts(h), screen(h), vertex_base(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint32_t> busy;         // the tiles with work in the current round
@@ -122,6 +131,7 @@ struct FastArena {
   Scratch<TileRect> rects;
   Scratch<Scratch<uint32_t>> bins;
   Scratch<ClipVertex> verts;       // the current draw group's vertices
+  Scratch<ScreenVertex> screen;    // and their window positions and outcodes
   Scratch<size_t> vertex_base;     // per draw of the group: its first vertex in verts
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
@@ -136,7 +146,7 @@ struct FastArena {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
                scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
                scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
-               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(vertex_base) +
+               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(screen) + scratchBytes(vertex_base) +
                scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(results) +
                scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
@@ -273,10 +283,13 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       ++group_end;
     } while (group_end < draws.size() && total + draws[group_end].prim->positions.size() <= kVertexBudget);
     arena.verts.resize(total);
+    arena.screen.resize(total);
     forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
       const VertexJob& job = arena.vertex_jobs[i];
-      transformVertices(frame, draws[job.draw], job.first, job.last,
-                        arena.verts.data() + arena.vertex_base[job.draw - group] + job.first);
+      const size_t at = arena.vertex_base[job.draw - group] + job.first;
+      transformVertices(frame, draws[job.draw], job.first, job.last, arena.verts.data() + at);
+      for (size_t v = at; v < at + (job.last - job.first); ++v)
+        arena.screen[v] = {arena.verts[v].sx, arena.verts[v].sy, arena.verts[v].outcode};
     });
     stats->stages.geometry_ms += clock.lap();
 
@@ -296,8 +309,14 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         const Chunk& chunk = arena.chunks[c + j];
         ChunkResult& r = arena.results[j];
         const ClipVertex* verts = arena.verts.data() + arena.vertex_base[chunk.draw - group];
-        r.next = setupTriangles(frame, draws[chunk.draw], verts, chunk.first, chunk.last,
-                                records.data() + r.base, r.capacity, &r.count, &r.counts);
+        const Draw& draw = draws[chunk.draw];
+        uint8_t codes[kChunkTriangles];  // most triangles of dense meshes are dropped here
+        const simd::ScreenVertices screen =
+            screenVertices(arena.screen.data() + arena.vertex_base[chunk.draw - group]);
+        kernels.cull_triangles(draw.prim->indices.data() + 3 * chunk.first, chunk.last - chunk.first,
+                               screen, cullParams(frame, draw), codes);
+        r.next = setupTriangles(frame, draw, verts, chunk.first, chunk.last, records.data() + r.base,
+                                r.capacity, &r.count, &r.counts, codes);
         for (size_t i = r.base; i < r.base + r.count; ++i) {
           const simd::TriangleSetup& t = records[i];
           record_draw[i] = chunk.draw;

@@ -19,6 +19,7 @@
 #include "tessera/render.h"
 #include "tessera/simd/dispatch.h"
 #include "tessera/simd/raster.h"
+#include "tessera/simd/setup.h"
 
 namespace tessera::pipeline {
 
@@ -155,6 +156,9 @@ int clipTriangle(const Frame& frame, const ClipVertex& a, const ClipVertex& b,
 // Bit i set: varying i is needed by the shading of this draw.
 uint32_t varyingMask(const Frame& frame, const Draw& draw);
 
+// The frame and face-culling rules of a draw, as setupEdges and cull_triangles take them.
+simd::CullParams cullParams(const Frame& frame, const Draw& draw);
+
 // Sets up triangle (a, b, c) (post-clip, w > 0). Returns false when it covers no pixel
 // centre (tested exactly when its box has at most 2x2 centres), is degenerate, or is culled
 // as back-facing.
@@ -183,9 +187,11 @@ struct SetupCounts {
 // in order (a clipped triangle may give several). Stops before a triangle when fewer than
 // kMaxSetupsPerTriangle slots of `capacity` remain. Returns the first triangle not done
 // (last when all are); *count receives the setups written.
+// `codes`, when given, are cull_triangles' codes of triangles [first, last): those marked
+// kCullDrop are counted as culled without being looked at again.
 size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
                       size_t first, size_t last, TriangleSetup* out, size_t capacity,
-                      size_t* count, SetupCounts* counts);
+                      size_t* count, SetupCounts* counts, const uint8_t* codes = nullptr);
 
 // Stage timings: lap() returns the wall-clock milliseconds since the previous lap.
 class Stopwatch {

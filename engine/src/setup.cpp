@@ -1,5 +1,6 @@
-// Triangle setup: perspective divide, viewport, snap to 16.8 fixed point, orientation and
-// culling, edge functions with the top-left rule, bounding box, plane equations.
+// Triangle setup: perspective divide, viewport, snap to 16.8 fixed point; orientation,
+// culling, edge functions with the top-left rule and the bounding box (simd::setupEdges,
+// shared with the fast path's batch cull); plane equations.
 // A triangle that covers no pixel centre never reaches the rasterizer.
 #include <algorithm>
 
@@ -36,6 +37,10 @@ void projectVertex(const Frame& f, ClipVertex* v) {
   v->q = q;
 }
 
+simd::CullParams cullParams(const Frame& frame, const Draw& draw) {
+  return {frame.width, frame.height, draw.cull_back, draw.mirrored};
+}
+
 uint32_t varyingMask(const Frame& frame, const Draw& draw) {
   auto bits = [](int first, int count) { return ((1u << count) - 1u) << first; };
   uint32_t m = 0;
@@ -50,71 +55,23 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
                    TriangleSetup* out) {
-  const ClipVertex* v[3] = {&a, &b, &c};
-  struct Projected {
-    int32_t x, y;
-    float z, q;
-  };
-  Projected p[3] = {{a.sx, a.sy, a.z, a.q}, {b.sx, b.sy, b.z, b.q}, {c.sx, c.sy, c.z, c.q}};
-  int64_t area2 = (int64_t(p[1].x) - p[0].x) * (int64_t(p[2].y) - p[0].y) -
-                  (int64_t(p[2].x) - p[0].x) * (int64_t(p[1].y) - p[0].y);
-  if (area2 == 0) return false;
-  // y points down: counter-clockwise in GL window space (front, unless mirrored) is area2 < 0.
-  const bool back = (area2 > 0) != draw.mirrored;
-  if (back && draw.cull_back) return false;
-  if (area2 < 0) {
-    std::swap(p[1], p[2]);
-    std::swap(v[1], v[2]);
-    area2 = -area2;
-  }
+  const int32_t x[3] = {a.sx, b.sx, c.sx}, y[3] = {a.sy, b.sy, c.sy};
+  bool swapped;
+  if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
   TriangleSetup& t = *out;
-  t.back_facing = back;
-  t.area2 = area2;
-  int32_t lo_x = p[0].x, hi_x = p[0].x, lo_y = p[0].y, hi_y = p[0].y;
-  for (int i = 0; i < 3; ++i) {
-    t.x[i] = p[i].x;
-    t.y[i] = p[i].y;
-    lo_x = std::min(lo_x, p[i].x); hi_x = std::max(hi_x, p[i].x);
-    lo_y = std::min(lo_y, p[i].y); hi_y = std::max(hi_y, p[i].y);
-  }
-  for (int i = 0; i < 3; ++i) {
-    const int j = i == 2 ? 0 : i + 1;
-    const int32_t dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
-    const bool top_left = dy < 0 || (dy == 0 && dx > 0);  // left edges go up (y down)
-    t.edge_bias[i] = top_left ? 0 : -1;
-  }
-  // Pixels whose centre (x * 256 + 128) lies within the vertices' extent, in the framebuffer.
-  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
-  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
-  t.min_x = std::max(0, first_pixel(lo_x));
-  t.min_y = std::max(0, first_pixel(lo_y));
-  t.max_x = std::min(frame.width - 1, last_pixel(hi_x));
-  t.max_y = std::min(frame.height - 1, last_pixel(hi_y));
-  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
-  // Tiny triangles (the bulk of dense meshes) often cover none of the few pixel centres in
-  // their box: test them here, before the planes, the record and the bins are paid for.
-  if (t.max_x - t.min_x <= 1 && t.max_y - t.min_y <= 1) {
-    bool covers = false;
-    for (int py = t.min_y; py <= t.max_y; ++py)
-      for (int px = t.min_x; px <= t.max_x; ++px) {
-        const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
-        covers |= simd::edgeValue(t, 0, cx, cy) >= 0 && simd::edgeValue(t, 1, cx, cy) >= 0 &&
-                  simd::edgeValue(t, 2, cx, cy) >= 0;
-      }
-    if (!covers) return false;
-  }
-
+  const ClipVertex* v[3] = {&a, swapped ? &c : &b, swapped ? &b : &c};
+  const float q[3] = {v[0]->q, v[1]->q, v[2]->q};
   const float scale = 1.0f / 256.0f;
   t.origin_x = float(t.x[0]) * scale;
   t.origin_y = float(t.y[0]) * scale;
   const float dx1 = float(t.x[1] - t.x[0]) * scale, dy1 = float(t.y[1] - t.y[0]) * scale;
   const float dx2 = float(t.x[2] - t.x[0]) * scale, dy2 = float(t.y[2] - t.y[0]) * scale;
-  const float inv_area = 65536.0f / float(area2);
-  t.z = makePlane(p[0].z, p[1].z - p[0].z, p[2].z - p[0].z, dx1, dy1, dx2, dy2, inv_area);
-  t.inv_w = makePlane(p[0].q, p[1].q - p[0].q, p[2].q - p[0].q, dx1, dy1, dx2, dy2, inv_area);
+  const float inv_area = 65536.0f / float(t.area2);
+  t.z = makePlane(v[0]->z, v[1]->z - v[0]->z, v[2]->z - v[0]->z, dx1, dy1, dx2, dy2, inv_area);
+  t.inv_w = makePlane(q[0], q[1] - q[0], q[2] - q[0], dx1, dy1, dx2, dy2, inv_area);
   for (int k = 0; k < kVaryingCount; ++k) {
     if (!(attr_mask & (1u << k))) continue;
-    const float a0 = v[0]->v[k] * p[0].q, a1 = v[1]->v[k] * p[1].q, a2 = v[2]->v[k] * p[2].q;
+    const float a0 = v[0]->v[k] * q[0], a1 = v[1]->v[k] * q[1], a2 = v[2]->v[k] * q[2];
     t.attr[k] = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
   }
   return true;
@@ -122,13 +79,17 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
 
 size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
                       size_t first, size_t last, TriangleSetup* out, size_t capacity,
-                      size_t* count, SetupCounts* counts) {
+                      size_t* count, SetupCounts* counts, const uint8_t* codes) {
   const uint32_t mask = varyingMask(frame, draw);
   const uint32_t* idx = draw.prim->indices.data();
   size_t n = 0;
   size_t t = first;
   for (; t < last && n + kMaxSetupsPerTriangle <= capacity; ++t) {
     ++counts->in;
+    if (codes && codes[t - first] == simd::kCullDrop) {
+      ++counts->culled;
+      continue;
+    }
     const ClipVertex* tri[3] = {&verts[idx[3 * t]], &verts[idx[3 * t + 1]], &verts[idx[3 * t + 2]]};
     ClipVertex poly[kMaxClipVertices];
     bool clipped = false;

@@ -6,6 +6,7 @@
 
 #include <hwy/highway.h>
 
+#include "cull-inl.h"
 #include "raster-inl.h"
 #include "tessera/simd/dispatch.h"
 
@@ -51,6 +52,7 @@ namespace tessera::simd {
 HWY_EXPORT(RasterTriangle);
 HWY_EXPORT(VisibilityTriangle);
 HWY_EXPORT(ResolveTile);
+HWY_EXPORT(CullTriangles);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
 HWY_EXPORT(ShadeArray);
@@ -83,6 +85,7 @@ struct Table {
       k.raster_triangle = HWY_DISPATCH_TABLE(RasterTriangle)[i];
       k.visibility_triangle = HWY_DISPATCH_TABLE(VisibilityTriangle)[i];
       k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
+      k.cull_triangles = HWY_DISPATCH_TABLE(CullTriangles)[i];
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
@@ -90,7 +93,7 @@ struct Table {
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.interpolate_row ||
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.interpolate_row ||
           !k.sample_array || !k.shade_array || !k.compiled_target)
         continue;
       by_bit[bit] = k;

@@ -11,6 +11,7 @@
 
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/raster.h"
+#include "tessera/simd/setup.h"
 
 namespace tessera::simd {
 
@@ -26,6 +27,10 @@ struct Kernels {
   void (*visibility_triangle)(const TriangleSetup& t, uint32_t record, const TileTarget& tile);
   void (*resolve_tile)(const TriangleSetup* records, const uint32_t* record_draw,
                        const DrawParams* params, const TileTarget& tile);
+  // The screen-space cull ahead of set-up (setup.h): codes[i] = cullTriangle() of triangle
+  // i, whose vertex indices are indices[3 i .. 3 i + 2].
+  void (*cull_triangles)(const uint32_t* indices, size_t count, const ScreenVertices& v,
+                         const CullParams& p, uint8_t* codes);
   // Array forms of the kernel families, for tests and benchmarks against their scalar twins
   // (contracts and twins in arrays.h). Each runs the code the tile kernels above run; the
   // coverage family's array form is visibility_triangle itself.

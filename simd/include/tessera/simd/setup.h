@@ -1,0 +1,100 @@
+// The integer half of triangle set-up — orientation, culling, fill-rule biases, pixel
+// bounding box, and the exact no-pixel test for tiny triangles — and the batch form the
+// fast path runs first (Kernels::cull_triangles): most triangles of a dense mesh are
+// dropped there, in vectors, before the scalar set-up (engine/src/setup.cpp) sees them.
+// The planes are left to that scalar set-up.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+#include "tessera/simd/raster.h"
+
+namespace tessera::simd {
+
+// How a triangle leaves the screen-space cull.
+enum CullCode : uint8_t {
+  kCullDrop = 0,   // covers no pixel centre of the frame, degenerate, or culled back face
+  kCullSetup = 1,  // inside the clip volume and visible: set it up
+  kCullClip = 2,   // some vertex is outside a clip plane: the scalar clipper decides
+};
+
+// What the cull reads of each transformed vertex: 16.8 window position and clip outcode,
+// vertex i's at x[i * stride], y[i * stride], outcode[i * stride] (stride in 4-byte words,
+// so that the three can point into an array of the engine's vertex structs).
+struct ScreenVertices {
+  const int32_t* x;
+  const int32_t* y;
+  const uint32_t* outcode;
+  size_t stride;
+};
+
+struct CullParams {
+  int32_t width, height;  // the frame, in pixels
+  bool cull_back;         // drop back faces
+  bool mirrored;          // front faces are clockwise (mirroring world matrix)
+};
+
+// The integer set-up of the triangle with 16.8 vertices (x[i], y[i]) in t: vertices ordered
+// counter-clockwise in y-down window space (area2 > 0; *swapped when 1 and 2 changed
+// places), back_facing, edge biases (top-left rule), the pixel bounding box clipped to the
+// frame. Returns false — t then partly written — when the triangle is degenerate, a culled
+// back face, outside the frame, or its box holds at most 2x2 pixel centres and it covers
+// none of them (the bulk of a dense mesh: dropped before its planes are paid for).
+inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullParams& p,
+                       TriangleSetup* out, bool* swapped) {
+  TriangleSetup& t = *out;
+  int64_t area2 = (int64_t(x[1]) - x[0]) * (int64_t(y[2]) - y[0]) -
+                  (int64_t(x[2]) - x[0]) * (int64_t(y[1]) - y[0]);
+  if (area2 == 0) return false;
+  // y points down: counter-clockwise in GL window space (front, unless mirrored) is area2 < 0.
+  const bool back = (area2 > 0) != p.mirrored;
+  if (back && p.cull_back) return false;
+  *swapped = area2 < 0;
+  const int o1 = *swapped ? 2 : 1, o2 = *swapped ? 1 : 2;
+  t.x[0] = x[0], t.y[0] = y[0];
+  t.x[1] = x[o1], t.y[1] = y[o1];
+  t.x[2] = x[o2], t.y[2] = y[o2];
+  t.back_facing = back;
+  t.area2 = *swapped ? -area2 : area2;
+  for (int i = 0; i < 3; ++i) {
+    const int j = i == 2 ? 0 : i + 1;
+    const int32_t dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
+    const bool top_left = dy < 0 || (dy == 0 && dx > 0);  // left edges go up (y down)
+    t.edge_bias[i] = top_left ? 0 : -1;
+  }
+  // Pixels whose centre (x * 256 + 128) lies within the vertices' extent, in the frame.
+  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
+  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
+  t.min_x = std::max(0, first_pixel(std::min({x[0], x[1], x[2]})));
+  t.min_y = std::max(0, first_pixel(std::min({y[0], y[1], y[2]})));
+  t.max_x = std::min(p.width - 1, last_pixel(std::max({x[0], x[1], x[2]})));
+  t.max_y = std::min(p.height - 1, last_pixel(std::max({y[0], y[1], y[2]})));
+  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
+  if (t.max_x - t.min_x <= 1 && t.max_y - t.min_y <= 1) {
+    bool covers = false;
+    for (int py = t.min_y; py <= t.max_y; ++py)
+      for (int px = t.min_x; px <= t.max_x; ++px) {
+        const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
+        covers |= edgeValue(t, 0, cx, cy) >= 0 && edgeValue(t, 1, cx, cy) >= 0 &&
+                  edgeValue(t, 2, cx, cy) >= 0;
+      }
+    if (!covers) return false;
+  }
+  return true;
+}
+
+// The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles.
+inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, uint32_t c,
+                             const CullParams& p) {
+  const size_t s = v.stride;
+  if ((v.outcode[a * s] | v.outcode[b * s] | v.outcode[c * s]) != 0) return kCullClip;
+  const int32_t x[3] = {v.x[a * s], v.x[b * s], v.x[c * s]};
+  const int32_t y[3] = {v.y[a * s], v.y[b * s], v.y[c * s]};
+  TriangleSetup t;
+  bool swapped;
+  return setupEdges(x, y, p, &t, &swapped) ? kCullSetup : kCullDrop;
+}
+
+}  // namespace tessera::simd

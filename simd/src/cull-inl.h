@@ -1,0 +1,124 @@
+// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges() of
+// setup.h) over a batch of triangles, in double lanes. 16.8 coordinates, the area's
+// products and the edge functions at the few pixel centres of a tiny triangle are all
+// integers below 2^51, so every step is exact in doubles and gives setupEdges()'s 64-bit
+// integer results; floor() of a coordinate / 256 is its arithmetic shift. No branch depends
+// on one triangle, so the dense meshes' random drop/keep pattern costs no mispredictions.
+#if defined(TESSERA_SIMD_CULL_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef TESSERA_SIMD_CULL_INL_H_
+#undef TESSERA_SIMD_CULL_INL_H_
+#else
+#define TESSERA_SIMD_CULL_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include "tessera/simd/setup.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace tessera::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
+// where some vertex is outside a clip plane.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p) {
+  const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  const V area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])),
+                         hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
+  const auto swap = hn::Lt(area, zero);
+  auto keep = hn::Ne(area, zero);
+  if (p.cull_back) {
+    const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);  // area != 0 here
+    keep = hn::AndNot(back, keep);
+  }
+  // Vertices in set-up order (counter-clockwise, y down).
+  const V ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
+  const V oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
+
+  const V scale = hn::Set(d, 1.0 / 256.0);
+  const V lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
+  auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
+  auto last_pixel = [&](V hi, int32_t size) {
+    return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
+  };
+  const V min_x = first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2]));
+  const V min_y = first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2]));
+  const V max_x = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
+  const V max_y = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
+  keep = hn::And(keep, hn::And(hn::Le(min_x, max_x), hn::Le(min_y, max_y)));
+
+  const auto small = hn::And(hn::Le(hn::Sub(max_x, min_x), one), hn::Le(hn::Sub(max_y, min_y), one));
+  if (!hn::AllFalse(d, hn::And(keep, small))) {
+    // Edge i (vertex i -> i + 1): dx * (cy - y_i) - dy * (cx - x_i) + bias >= 0 inside.
+    V dx[3], dy[3], bias[3];
+    for (int i = 0; i < 3; ++i) {
+      const int j = i == 2 ? 0 : i + 1;
+      dx[i] = hn::Sub(ox[j], ox[i]);
+      dy[i] = hn::Sub(oy[j], oy[i]);
+      const auto top_left = hn::Or(hn::Lt(dy[i], zero), hn::And(hn::Eq(dy[i], zero), hn::Gt(dx[i], zero)));
+      bias[i] = hn::IfThenZeroElse(top_left, hn::Set(d, -1.0));
+    }
+    const V pixel = hn::Set(d, 256.0), half = hn::Set(d, 128.0);
+    auto covers = hn::Lt(one, zero);  // all false
+    for (int row = 0; row < 2; ++row) {
+      const V py = hn::Add(min_y, hn::Set(d, double(row)));
+      const V cy = hn::Add(hn::Mul(py, pixel), half);
+      for (int col = 0; col < 2; ++col) {
+        const V px = hn::Add(min_x, hn::Set(d, double(col)));
+        const V cx = hn::Add(hn::Mul(px, pixel), half);
+        auto inside = hn::And(hn::Le(px, max_x), hn::Le(py, max_y));
+        for (int i = 0; i < 3; ++i) {
+          const V e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
+          inside = hn::And(inside, hn::Ge(e, zero));
+        }
+        covers = hn::Or(covers, inside);
+      }
+    }
+    keep = hn::And(keep, hn::Or(hn::Not(small), covers));
+  }
+  const V code = hn::IfThenElseZero(keep, hn::Set(d, double(kCullSetup)));
+  return hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, double(kCullClip)), code);
+}
+
+void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& v,
+                   const CullParams& p, uint8_t* codes) {
+  const hn::ScalableTag<double> d;
+  using V = hn::Vec<decltype(d)>;
+  const size_t lanes = hn::Lanes(d);
+  // Blocks of triangles transposed to structure of arrays with plain loads: the three
+  // fields are strided, where hardware gathers are no faster and need 64-bit indices.
+  constexpr size_t kBlock = 64;
+  static_assert(kBlock % HWY_LANES(double) == 0, "whole vectors per block");
+  HWY_ALIGN double x[3][kBlock], y[3][kBlock], clip[kBlock], out[kBlock];
+  for (size_t base = 0; base < count; base += kBlock) {
+    const size_t n = count - base < kBlock ? count - base : kBlock;
+    const uint32_t* tri = indices + 3 * base;
+    for (size_t i = 0; i < n; ++i) {
+      uint32_t outcode = 0;
+      for (int k = 0; k < 3; ++k) {
+        const size_t at = size_t(tri[3 * i + k]) * v.stride;
+        x[k][i] = double(v.x[at]);
+        y[k][i] = double(v.y[at]);
+        outcode |= v.outcode[at];
+      }
+      clip[i] = outcode ? 1.0 : 0.0;
+    }
+    const size_t padded = (n + lanes - 1) / lanes * lanes;
+    for (size_t i = n; i < padded; ++i) {  // degenerate: dropped, and not stored anyway
+      for (int k = 0; k < 3; ++k) x[k][i] = y[k][i] = 0.0;
+      clip[i] = 0.0;
+    }
+    for (size_t i = 0; i < padded; i += lanes) {
+      const V vx[3] = {hn::Load(d, x[0] + i), hn::Load(d, x[1] + i), hn::Load(d, x[2] + i)};
+      const V vy[3] = {hn::Load(d, y[0] + i), hn::Load(d, y[1] + i), hn::Load(d, y[2] + i)};
+      hn::Store(CullCodes(d, vx, vy, hn::Load(d, clip + i), p), d, out + i);
+    }
+    for (size_t i = 0; i < n; ++i) codes[base + i] = uint8_t(out[i]);
+  }
+}
+
+}  // namespace tessera::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // TESSERA_SIMD_CULL_INL_H_
