@@ -28,6 +28,10 @@
 //   triangles, pixels_shaded, tiles_touched   from tessera::RenderStats
 //   triangles/s, pixels/s                     triangles submitted and framebuffer pixels per second
 //   prepare_ms geometry_ms setup_ms raster_ms resolve_ms   RenderStats::stages
+//   setup_ns_per_triangle                     setup_ms x threads / triangles: the front end
+//                                             after the vertex stage (clip, cull, set-up,
+//                                             binning), per submitted triangle per core
+//                                             (on N threads an upper bound: wall x N)
 //   engine_ms                                 RenderStats::milliseconds (render()'s own clock)
 //   memory_bytes                              scratch memory the renderer holds after the frame
 //   peak_rss_bytes                            getrusage ru_maxrss: the process's high-water mark
@@ -260,6 +264,12 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, FrameSize size, te
   state.counters["setup_ms"] = Counter(sum.setup_ms, Counter::kAvgIterations);
   state.counters["raster_ms"] = Counter(sum.raster_ms, Counter::kAvgIterations);
   state.counters["resolve_ms"] = Counter(sum.resolve_ms, Counter::kAvgIterations);
+  // Issue 4's front-end measure: clipping, cull, set-up and binning per submitted triangle,
+  // in core time: the stage's wall time times its threads (exact on one thread, an upper
+  // bound on more, where binning runs on one of them).
+  state.counters["setup_ns_per_triangle"] =
+      Counter(sum.setup_ms * 1e6 * double(stats.threads) / double(std::max<uint64_t>(1, stats.triangles_in)),
+              Counter::kAvgIterations);
   state.counters["engine_ms"] = Counter(engine_ms, Counter::kAvgIterations);
   state.counters["memory_bytes"] = Counter(double(stats.memory_bytes), Counter::kDefaults, Counter::kIs1024);
   state.counters["peak_rss_bytes"] = Counter(peakRssBytes(), Counter::kDefaults, Counter::kIs1024);
