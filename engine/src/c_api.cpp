@@ -358,6 +358,19 @@ tessera_status checkIndex(const char* fn, const char* what, int32_t index, size_
 
 }  // namespace
 
+// The shape of the scene-editing entry points: a guarded body on a non-null scene; on
+// success the index the body produced goes to *index_out (when asked for).
+template <class F>
+tessera_status editScene(const char* fn, tessera_scene* scene, int32_t* index_out, F&& body) {
+  return guarded(fn, nullptr, [&]() -> tessera_status {
+    TESSERA_REQUIRE(scene, fn, "scene");
+    int index = -1;
+    const tessera_status st = body(&index);
+    if (st == TESSERA_OK && index_out) *index_out = int32_t(index);
+    return st;
+  });
+}
+
 extern "C" {
 
 uint32_t tessera_version(void) { return tessera::version(); }
@@ -586,45 +599,34 @@ tessera_status tessera_scene_load_demo(tessera_scene* scene, tessera_camera* cam
 
 tessera_status tessera_scene_add_mesh(tessera_scene* scene, const tessera_mesh_desc* desc, int32_t* mesh_index) {
   const char* fn = "tessera_scene_add_mesh";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, mesh_index, [&](int* index) {
     tessera_mesh_desc copy;
     tessera::MeshArrays arrays;
-    tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
+    const tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
     if (st != TESSERA_OK) return st;
-    int index = -1;
-    Status s = tessera::addMesh(&scene->scene, arrays, &index);
-    if (!s.ok()) return fromStatus(s, TESSERA_ERROR_INVALID_ARGUMENT);
-    if (mesh_index) *mesh_index = index;
-    return TESSERA_OK;
+    return fromStatus(tessera::addMesh(&scene->scene, arrays, index), TESSERA_ERROR_INVALID_ARGUMENT);
   });
 }
 
 tessera_status tessera_scene_add_primitive(tessera_scene* scene, int32_t mesh, const tessera_mesh_desc* desc,
                                            int32_t* primitive_index) {
   const char* fn = "tessera_scene_add_primitive";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, primitive_index, [&](int* index) {
     tessera_mesh_desc copy;
     tessera::MeshArrays arrays;
-    tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
+    const tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
     if (st != TESSERA_OK) return st;
-    int index = -1;
-    Status s = tessera::addPrimitive(&scene->scene, mesh, arrays, &index);
-    if (!s.ok()) return fromStatus(s, TESSERA_ERROR_INVALID_ARGUMENT);
-    if (primitive_index) *primitive_index = index;
-    return TESSERA_OK;
+    return fromStatus(tessera::addPrimitive(&scene->scene, mesh, arrays, index), TESSERA_ERROR_INVALID_ARGUMENT);
   });
 }
 
 tessera_status tessera_scene_set_primitive(tessera_scene* scene, int32_t mesh, int32_t primitive,
                                            const tessera_mesh_desc* desc) {
   const char* fn = "tessera_scene_set_primitive";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, nullptr, [&](int*) {
     tessera_mesh_desc copy;
     tessera::MeshArrays arrays;
-    tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
+    const tessera_status st = toMeshArrays(fn, desc, &copy, &arrays);
     if (st != TESSERA_OK) return st;
     return fromStatus(tessera::setPrimitive(&scene->scene, mesh, primitive, arrays), TESSERA_ERROR_INVALID_ARGUMENT);
   });
@@ -643,13 +645,8 @@ tessera_status tessera_scene_primitive_count(const tessera_scene* scene, int32_t
 tessera_status tessera_scene_add_instance(tessera_scene* scene, int32_t mesh, const float* world,
                                           int32_t* instance_index) {
   const char* fn = "tessera_scene_add_instance";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
-    int index = -1;
-    Status s = tessera::addInstance(&scene->scene, mesh, toMatrix(world), &index);
-    if (!s.ok()) return fromStatus(s, TESSERA_ERROR_INVALID_ARGUMENT);
-    if (instance_index) *instance_index = index;
-    return TESSERA_OK;
+  return editScene(fn, scene, instance_index, [&](int* index) {
+    return fromStatus(tessera::addInstance(&scene->scene, mesh, toMatrix(world), index), TESSERA_ERROR_INVALID_ARGUMENT);
   });
 }
 
@@ -666,21 +663,19 @@ tessera_status tessera_scene_set_instance(tessera_scene* scene, int32_t instance
 tessera_status tessera_scene_add_material(tessera_scene* scene, const tessera_material_desc* desc,
                                           int32_t* material_index) {
   const char* fn = "tessera_scene_add_material";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, material_index, [&](int* index) {
     tessera::Material m;
-    tessera_status st = toMaterial(fn, scene->scene, desc, &m);
+    const tessera_status st = toMaterial(fn, scene->scene, desc, &m);
     if (st != TESSERA_OK) return st;
     scene->scene.materials.push_back(std::move(m));
-    if (material_index) *material_index = int32_t(scene->scene.materials.size()) - 1;
+    *index = int(scene->scene.materials.size()) - 1;
     return TESSERA_OK;
   });
 }
 
 tessera_status tessera_scene_set_material(tessera_scene* scene, int32_t material, const tessera_material_desc* desc) {
   const char* fn = "tessera_scene_set_material";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, nullptr, [&](int*) {
     tessera_status st = checkIndex(fn, "material", material, scene->scene.materials.size());
     if (st != TESSERA_OK) return st;
     tessera::Material m;
@@ -694,27 +689,21 @@ tessera_status tessera_scene_set_material(tessera_scene* scene, int32_t material
 tessera_status tessera_scene_add_texture(tessera_scene* scene, const tessera_texture_desc* desc,
                                          int32_t* texture_index) {
   const char* fn = "tessera_scene_add_texture";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, texture_index, [&](int* index) {
     tessera_texture_desc copy;
     tessera::TextureImage image;
-    tessera_status st = toTextureImage(fn, desc, &copy, &image);
+    const tessera_status st = toTextureImage(fn, desc, &copy, &image);
     if (st != TESSERA_OK) return st;
-    int index = -1;
-    Status s = tessera::addTexture(&scene->scene, image, &index);
-    if (!s.ok()) return fromStatus(s, TESSERA_ERROR_INVALID_ARGUMENT);
-    if (texture_index) *texture_index = index;
-    return TESSERA_OK;
+    return fromStatus(tessera::addTexture(&scene->scene, image, index), TESSERA_ERROR_INVALID_ARGUMENT);
   });
 }
 
 tessera_status tessera_scene_set_texture(tessera_scene* scene, int32_t texture, const tessera_texture_desc* desc) {
   const char* fn = "tessera_scene_set_texture";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, nullptr, [&](int*) {
     tessera_texture_desc copy;
     tessera::TextureImage image;
-    tessera_status st = toTextureImage(fn, desc, &copy, &image);
+    const tessera_status st = toTextureImage(fn, desc, &copy, &image);
     if (st != TESSERA_OK) return st;
     return fromStatus(tessera::setTexture(&scene->scene, texture, image), TESSERA_ERROR_INVALID_ARGUMENT);
   });
@@ -722,13 +711,12 @@ tessera_status tessera_scene_set_texture(tessera_scene* scene, int32_t texture, 
 
 tessera_status tessera_scene_add_light(tessera_scene* scene, const tessera_light* light, int32_t* light_index) {
   const char* fn = "tessera_scene_add_light";
-  return guarded(fn, nullptr, [&]() -> tessera_status {
-    TESSERA_REQUIRE(scene, fn, "scene");
+  return editScene(fn, scene, light_index, [&](int* index) {
     tessera::Light l;
-    tessera_status st = toLight(fn, light, &l);
+    const tessera_status st = toLight(fn, light, &l);
     if (st != TESSERA_OK) return st;
     scene->scene.lights.push_back(l);
-    if (light_index) *light_index = int32_t(scene->scene.lights.size()) - 1;
+    *index = int(scene->scene.lights.size()) - 1;
     return TESSERA_OK;
   });
 }
