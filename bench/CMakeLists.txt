@@ -2,6 +2,8 @@
 # reference vs fast on every instruction set. Every benchmark reports CPU, target, threads.
 add_executable(tessera-bench tessera_bench.cpp kernels_bench.cpp)
 target_link_libraries(tessera-bench PRIVATE tessera::engine benchmark::benchmark)
+# Kernel/vertex calls the engine's transformVertices (its internal header).
+target_include_directories(tessera-bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_compile_definitions(tessera-bench PRIVATE TESSERA_SHARED_DIR="${TESSERA_SHARED_DIR}")
 
 # Measurement targets, not part of `all` (they take minutes; run them on a quiet machine).

@@ -22,12 +22,17 @@
 //                                         sRGB out: 1light (a point light at the eye, as the
 //                                         frame benchmarks), 4lights (2 attenuated point + 2
 //                                         directional)
+//   Kernel/vertex/<set>/<TARGET|twin>     the vertex stage, transformVertices() of 2048 vertices
+//                                         (the fast path's block) with the kernels, or scalar
+//                                         (twin: the reference path's loop); items: vertices;
+//                                         sets: phong (positions, normals, uv0, as the grid and
+//                                         sphere scenes), bare (positions only)
 //
 //   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
 //                                         mesh1.5 (1.5-pixel cells: half cover no pixel
 //                                         centre), mesh4 (4-pixel cells); twin: cullTriangle()
 //
-//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|cull)/'
+//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|vertex|cull)/'
 //                             --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cmath>
@@ -39,6 +44,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "pipeline.h"
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/color.h"
 #include "tessera/simd/dispatch.h"
@@ -354,6 +362,53 @@ void cullBenchmark(benchmark::State& state, int32_t cell, const Kernels* kernels
 }
 
 // ---------------------------------------------------------------------------------------------
+// Vertex stage
+
+struct VertexSet {
+  tessera::Primitive prim;
+  tessera::pipeline::Frame frame;
+  tessera::pipeline::Draw draw;
+};
+
+// A 2048-vertex patch of a wavy grid in front of a 1920x1080 camera, rotated and scaled.
+std::unique_ptr<VertexSet> vertexSet(bool attributes) {
+  auto s = std::make_unique<VertexSet>();
+  std::mt19937 rng(11);
+  for (int i = 0; i < 2048; ++i) {
+    const float x = float(i % 64) / 32.0f - 1.0f, y = float(i / 64) / 16.0f - 1.0f;
+    s->prim.positions.push_back({x, y, 0.1f * unit(rng)});
+    if (attributes) {
+      s->prim.normals.push_back(glm::normalize(glm::vec3(unit(rng) - 0.5f, unit(rng) - 0.5f, 1.0f)));
+      s->prim.uv0.push_back({x, y});
+    }
+  }
+  tessera::pipeline::Frame& f = s->frame;
+  f.width = kFrameW;
+  f.height = kFrameH;
+  f.view_proj = glm::perspective(glm::radians(45.0f), float(kFrameW) / kFrameH, 0.03f, 30.0f) *
+                glm::lookAt(glm::vec3(0.3f, 0.4f, 3.0f), glm::vec3(0.0f), glm::vec3(0, 1, 0));
+  f.guard_x = 32768.0f / kFrameW;
+  f.guard_y = 32768.0f / kFrameH;
+  f.shading = tessera::Shading::kPhong;
+  s->draw.prim = &s->prim;
+  s->draw.world = glm::scale(glm::rotate(glm::mat4(1.0f), 0.3f, glm::vec3(0, 1, 0)), glm::vec3(1.5f));
+  s->draw.normal_matrix = glm::transpose(glm::inverse(glm::mat3(s->draw.world)));
+  return s;
+}
+
+void vertexBenchmark(benchmark::State& state, bool attributes, const Kernels* kernels) {
+  const std::unique_ptr<VertexSet> s = vertexSet(attributes);
+  const size_t n = s->prim.positions.size();
+  std::vector<tessera::pipeline::ClipVertex> out(n);
+  for (auto _ : state) {
+    tessera::pipeline::transformVertices(s->frame, s->draw, 0, n, out.data(), kernels);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  label(state, kernels, int64_t(n));
+}
+
+// ---------------------------------------------------------------------------------------------
 // Registration: every variant on every target this CPU runs, then its twin.
 
 using Body = std::function<void(benchmark::State&, const Kernels*)>;
@@ -395,6 +450,9 @@ void registerFamily(const std::string& family, const std::string& variant, const
     const int32_t cell = c.second;
     registerFamily("cull", c.first, [cell](benchmark::State& s, const Kernels* k) { cullBenchmark(s, cell, k); });
   }
+  for (const bool attributes : {true, false})
+    registerFamily("vertex", attributes ? "phong" : "bare",
+                   [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
   return true;
 }();
 

@@ -32,6 +32,9 @@ function(tessera_add_long_test name)
 endfunction()
 
 tessera_add_test(simd_kernel_test simd_kernel_test.cpp)
+# The vertex kernel against the scalar transformVertices: needs the pipeline's internal header.
+tessera_add_test(vertex_test vertex_test.cpp)
+target_include_directories(vertex_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 tessera_add_test(fast_path_test fast_path_test.cpp)
 tessera_add_long_test(fast_path_long_test fast_path_test.cpp)
 target_compile_definitions(fast_path_long_test PRIVATE TESSERA_FAST_PATH_LONG=1)

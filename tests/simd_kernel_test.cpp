@@ -51,6 +51,7 @@
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/color.h"
 #include "tessera/simd/detmath.h"
+#include "per_target.h"
 #include "tessera/simd/dispatch.h"
 #include "tessera/simd/fragment.h"
 
@@ -217,17 +218,7 @@ std::vector<float> runChunked(const std::vector<float>& in, F kernel) {
 // ---------------------------------------------------------------------------------------------
 // Per-target kernel tests
 
-class Kernels : public ::testing::TestWithParam<int64_t> {
- protected:
-  const simd::Kernels* k() const { return simd::kernelsFor(GetParam()); }
-};
-
-std::string targetTestName(const ::testing::TestParamInfo<int64_t>& info) {
-  std::string s = simd::targetName(info.param);
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return s;
-}
+class Kernels : public PerTarget {};
 
 TEST_P(Kernels, ReportsItsOwnTarget) {
   const simd::Kernels* kernels = k();

@@ -287,7 +287,7 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
       const VertexJob& job = arena.vertex_jobs[i];
       const size_t at = arena.vertex_base[job.draw - group] + job.first;
-      transformVertices(frame, draws[job.draw], job.first, job.last, arena.verts.data() + at);
+      transformVertices(frame, draws[job.draw], job.first, job.last, arena.verts.data() + at, &kernels);
       for (size_t v = at; v < at + (job.last - job.first); ++v)
         arena.screen[v] = {arena.verts[v].sx, arena.verts[v].sy, arena.verts[v].outcode};
     });

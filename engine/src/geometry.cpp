@@ -1,12 +1,15 @@
 // Geometry stage: validates the scene for a frame, orders the draws, transforms vertices and
 // evaluates per-vertex (Gouraud) and per-face (flat) lighting.
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "pipeline.h"
 #include "tessera/simd/color.h"
+#include "tessera/simd/vertex.h"
 
 namespace tessera::pipeline {
 namespace {
@@ -234,8 +237,64 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
   return p;
 }
 
+namespace {
+
+// The vertex kernel writes ClipVertex records word by word (simd/vertex.h).
+static_assert(sizeof(ClipVertex) == simd::kRecordWords * 4 && alignof(ClipVertex) == 4);
+static_assert(offsetof(ClipVertex, pos) == simd::kRecordPos * 4);
+static_assert(offsetof(ClipVertex, v) == simd::kRecordVaryings * 4);
+static_assert(offsetof(ClipVertex, sx) == simd::kRecordSx * 4);
+static_assert(offsetof(ClipVertex, sy) == simd::kRecordSy * 4);
+static_assert(offsetof(ClipVertex, z) == simd::kRecordZ * 4);
+static_assert(offsetof(ClipVertex, q) == simd::kRecordQ * 4);
+static_assert(offsetof(ClipVertex, outcode) == simd::kRecordOutcode * 4);
+static_assert(kNonFinite == simd::kOutcodeNonFinite);
+static_assert(sizeof(glm::vec3) == 12 && sizeof(glm::vec2) == 8 && sizeof(glm::vec4) == 16);
+
+// Gouraud: both sides' D and S from the normal and world position already in cv.
+void gouraudLight(const Frame& frame, const Draw& draw, ClipVertex* cv) {
+  float n_unit[3] = {cv->v[kNormal], cv->v[kNormal + 1], cv->v[kNormal + 2]};
+  simd::normalize3(n_unit);
+  simd::phongLight(frame.lighting, &cv->v[kWorldPos], n_unit, &cv->v[kGouraudFront],
+                   &cv->v[kGouraudFront + 3]);
+  if (draw.flip_back_normals) {
+    const float flipped[3] = {-n_unit[0], -n_unit[1], -n_unit[2]};
+    simd::phongLight(frame.lighting, &cv->v[kWorldPos], flipped, &cv->v[kGouraudBack],
+                     &cv->v[kGouraudBack + 3]);
+  }
+}
+
+void transformVerticesFast(const Frame& frame, const Draw& draw, size_t first, size_t last,
+                           ClipVertex* out, const simd::Kernels& kernels) {
+  const Primitive& p = *draw.prim;
+  simd::VertexUniforms u;
+  std::memcpy(u.world, &draw.world[0][0], sizeof(u.world));
+  std::memcpy(u.view_proj, &frame.view_proj[0][0], sizeof(u.view_proj));
+  std::memcpy(u.normal_matrix, &draw.normal_matrix[0][0], sizeof(u.normal_matrix));
+  u.guard_x = frame.guard_x;
+  u.guard_y = frame.guard_y;
+  u.width = frame.width;
+  u.height = frame.height;
+  auto stream = [first](const auto& v) -> const float* { return v.empty() ? nullptr : &v[first][0]; };
+  simd::VertexStreams in;
+  in.positions = stream(p.positions);
+  in.normals = stream(p.normals);
+  in.uv0 = stream(p.uv0);
+  in.uv1 = stream(p.uv1);
+  in.colors = draw.has_color ? stream(p.colors) : nullptr;
+  kernels.transform_vertices(u, in, last - first, {reinterpret_cast<float*>(out), simd::kRecordWords});
+  if (frame.shading == Shading::kGouraud)
+    for (size_t i = 0; i < last - first; ++i) gouraudLight(frame, draw, &out[i]);
+}
+
+}  // namespace
+
 void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_t last,
-                       ClipVertex* out) {
+                       ClipVertex* out, const simd::Kernels* kernels) {
+  if (kernels) {
+    if (first < last) transformVerticesFast(frame, draw, first, last, out, *kernels);
+    return;
+  }
   const Primitive& p = *draw.prim;
   const bool gouraud = frame.shading == Shading::kGouraud;
   for (size_t i = first; i < last; ++i) {

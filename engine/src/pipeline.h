@@ -128,9 +128,10 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
 void projectVertex(const Frame& frame, ClipVertex* v);
 
 // Vertex stage: clip position, window position and varyings of a draw's vertices
-// [first, last), written to out[0 .. last - first).
+// [first, last), written to out[0 .. last - first). With `kernels`, the same bytes from
+// their transform_vertices (the fast path); null: scalar, vertex by vertex (the reference).
 void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_t last,
-                       ClipVertex* out);
+                       ClipVertex* out, const simd::Kernels* kernels = nullptr);
 
 // Flat shading's per-face lighting: D and S at the centroid with the face normal.
 void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const tri[3],

@@ -9,6 +9,7 @@
 #include "cull-inl.h"
 #include "raster-inl.h"
 #include "tessera/simd/dispatch.h"
+#include "vertex-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
@@ -56,6 +57,7 @@ HWY_EXPORT(CullTriangles);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
 HWY_EXPORT(ShadeArray);
+HWY_EXPORT(TransformVertices);
 HWY_EXPORT(PowArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
@@ -89,12 +91,13 @@ struct Table {
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
+      k.transform_vertices = HWY_DISPATCH_TABLE(TransformVertices)[i];
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
       if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.interpolate_row ||
-          !k.sample_array || !k.shade_array || !k.compiled_target)
+          !k.sample_array || !k.shade_array || !k.transform_vertices || !k.compiled_target)
         continue;
       by_bit[bit] = k;
       present[bit] = true;

@@ -12,6 +12,7 @@
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/raster.h"
 #include "tessera/simd/setup.h"
+#include "tessera/simd/vertex.h"
 
 namespace tessera::simd {
 
@@ -27,6 +28,10 @@ struct Kernels {
   void (*visibility_triangle)(const TriangleSetup& t, uint32_t record, const TileTarget& tile);
   void (*resolve_tile)(const TriangleSetup* records, const uint32_t* record_draw,
                        const DrawParams* params, const TileTarget& tile);
+  // The vertex stage (vertex.h): records of vertices 0 .. count - 1 of `in`, as the engine's
+  // scalar transformVertices() writes them without Gouraud lighting.
+  void (*transform_vertices)(const VertexUniforms& u, const VertexStreams& in, size_t count,
+                             const VertexRecords& out);
   // The screen-space cull ahead of set-up (setup.h): codes[i] = cullTriangle() of triangle
   // i, whose vertex indices are indices[3 i .. 3 i + 2].
   void (*cull_triangles)(const uint32_t* indices, size_t count, const ScreenVertices& v,
