@@ -53,9 +53,10 @@ namespace tessera::pipeline {
 namespace {
 
 // Record slots per round: ~2 MiB of records on one thread, cache-resident while binned and
-// rasterized; with workers, larger rounds mean fewer parallel phases.
+// rasterized; with workers, larger rounds mean fewer parallel phases, each of which waits
+// for its slowest worker (2^15 beat 2^14 by 5-6 % on 2 threads for sphere 512 and grid 1000).
 constexpr size_t kRoundSlots = 1 << 12;
-constexpr size_t kParallelRoundSlots = 1 << 14;
+constexpr size_t kParallelRoundSlots = 1 << 15;
 constexpr size_t kChunkTriangles = 512;   // set up by one worker
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~36 MiB)
