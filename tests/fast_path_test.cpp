@@ -976,6 +976,40 @@ TEST(FrontEnd, DrawGroupsBeyondTheVertexBudgetEqualReference) {
   }
 }
 
+// A draw of more than 2^20 vertices (fast_renderer.cpp's kWindowVertices) is drawn in windows
+// of its vertices: in index order (two windows, the second resuming mid-draw) and with its
+// triangles shuffled (every chunk spans the whole mesh: one window of all of it).
+TEST(Windows, HugeDrawEqualsReference) {
+  Scene scene = makePeerGrid(1030, false);  // 1,062,961 vertices, 2,121,800 triangles
+  ASSERT_GT(scene.meshes[0].primitives[0].positions.size(), size_t(1) << 20);
+  const Camera cam = frameScene(scene);
+  Light eye;
+  eye.position = cam.eye;
+  scene.lights.push_back(eye);
+  RenderOptions o;
+  o.isa = availableIsas()[0];
+  Checker checker;
+  for (const bool shuffled : {false, true}) {
+    if (shuffled) {
+      std::vector<uint32_t>& idx = scene.meshes[0].primitives[0].indices;
+      std::vector<size_t> order(idx.size() / 3);
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::shuffle(order.begin(), order.end(), std::mt19937(7));
+      std::vector<uint32_t> out(idx.size());
+      for (size_t i = 0; i < order.size(); ++i)
+        for (int k = 0; k < 3; ++k) out[3 * i + k] = idx[3 * order[i] + k];
+      idx = std::move(out);
+    }
+    const Output ref = renderReference(scene, cam, o, Target{96, 54});
+    ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+    for (int threads : {1, 2}) {
+      o.threads = threads;
+      checker.check(ref, scene, cam, o, std::string(shuffled ? "shuffled" : "in order") +
+                                            ", threads " + std::to_string(threads));
+    }
+  }
+}
+
 // The counts and the stage times of a frame are consistent, and both paths count alike.
 TEST(FrontEnd, StatsAreConsistent) {
   const SceneAndCamera s = makeProcedural(kProcedural[4], true);

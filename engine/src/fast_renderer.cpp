@@ -21,7 +21,8 @@
 //
 // Memory: the frame in tile-major order (colour, depth, visible-triangle ids), a round of
 // triangle records and their bins, and the transformed vertices of at most kVertexBudget
-// vertices (or of one larger draw). All of it lives in the FastArena of the render context
+// vertices, or of one larger draw; a draw above kWindowVertices is drawn in windows of its
+// vertices (only a draw whose chunks each reach across more than that needs more). All of it lives in the FastArena of the render context
 // and is reused from frame to frame: steady rendering allocates nothing. A tile is cleared
 // when its first triangle arrives; tiles no triangle touches are resolved straight from the
 // clear values.
@@ -59,7 +60,8 @@ constexpr size_t kRoundSlots = 1 << 12;
 constexpr size_t kParallelRoundSlots = 1 << 15;
 constexpr size_t kChunkTriangles = 512;   // set up by one worker
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
-constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~36 MiB)
+constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
+constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
 
 constexpr uint32_t kClearColor = 0xFF000000u;
@@ -97,7 +99,9 @@ struct ScreenVertex {
   int32_t x, y;
   uint32_t outcode;
 };
-simd::ScreenVertices screenVertices(const ScreenVertex* v) { return {&v->x, &v->y, &v->outcode, 3}; }
+simd::ScreenVertices screenVertices(const ScreenVertex* v, size_t first_vertex) {
+  return {&v->x, &v->y, &v->outcode, 3, uint32_t(first_vertex)};
+}
 
 simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
                             const RenderOptions& options, uint64_t* shaded) {
@@ -122,7 +126,7 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 struct FastArena {
   explicit FastArena(const Allocator* h)
       : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
-        verts(h), screen(h), vertex_base(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
+        verts(h), screen(h), vertex_base(h), vertex_first(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint32_t> busy;         // the tiles with work in the current round
@@ -133,7 +137,8 @@ struct FastArena {
   Scratch<Scratch<uint32_t>> bins;
   Scratch<ClipVertex> verts;       // the current draw group's vertices
   Scratch<ScreenVertex> screen;    // and their window positions and outcodes
-  Scratch<size_t> vertex_base;     // per draw of the group: its first vertex in verts
+  Scratch<size_t> vertex_base;     // per draw of the group: where its vertices start in verts
+  Scratch<size_t> vertex_first;    // and the index of the first of them (0 but in a window)
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
   Scratch<ChunkResult> results;
@@ -147,7 +152,7 @@ struct FastArena {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
                scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
                scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
-               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(screen) + scratchBytes(vertex_base) +
+               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(vertex_first) +
                scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(results) +
                scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
@@ -266,28 +271,83 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   };
 
   const int shift = __builtin_ctz(unsigned(tiles.size));
+  // The lowest and highest vertex index of triangles [first, last) of a draw.
+  auto indexWindow = [](const Draw& d, size_t first, size_t last, uint32_t* lo, uint32_t* hi) {
+    const uint32_t* idx = d.prim->indices.data();
+    uint32_t a = UINT32_MAX, b = 0;
+    for (size_t i = 3 * first; i < 3 * last; ++i) {  // branch-free: the compiler vectorizes it
+      a = std::min(a, idx[i]);
+      b = std::max(b, idx[i]);
+    }
+    *lo = a;
+    *hi = b;
+  };
+  size_t resume = 0;  // the first triangle of draws[group] not yet drawn
   for (size_t group = 0; group < draws.size();) {
-    // The vertex stage for a group of draws: at most kVertexBudget vertices, or one draw.
+    // The vertex stage for a group: whole draws of at most kVertexBudget vertices together,
+    // one larger draw alone, or of a draw above kWindowVertices the window of its vertices
+    // that a run of its chunks uses, at most kWindowVertices wide (a mesh's triangles mostly
+    // use nearby vertices; wider only when a single chunk needs it), so that memory stays
+    // bounded for huge meshes. (Windows of 2^15..2^18 vertices were tried for every large
+    // draw, to keep vertices in cache until set-up: on grid 1000 they were 5-15 % slower on
+    // two threads, more fork-join phases for no cache gain.)
     size_t group_end = group, total = 0;
     arena.vertex_base.clear();
+    arena.vertex_first.clear();
     arena.vertex_jobs.clear();
     arena.chunks.clear();
-    do {
-      const size_t n = draws[group_end].prim->positions.size();
-      const size_t triangles = draws[group_end].prim->indices.size() / 3;
-      arena.vertex_base.push_back(total);
-      for (size_t v = 0; v < n; v += kVertexBlock)
-        arena.vertex_jobs.push_back({uint32_t(group_end), v, std::min(n, v + kVertexBlock)});
-      for (size_t t = 0; t < triangles; t += kChunkTriangles)
-        arena.chunks.push_back({uint32_t(group_end), t, std::min(triangles, t + kChunkTriangles)});
-      total += n;
-      ++group_end;
-    } while (group_end < draws.size() && total + draws[group_end].prim->positions.size() <= kVertexBudget);
+    const Draw& head = draws[group];
+    if (head.prim->positions.size() > kWindowVertices) {
+      const size_t triangles = head.prim->indices.size() / 3;
+      uint32_t lo = UINT32_MAX, hi = 0;
+      size_t t = resume;
+      for (; t < triangles; t += kChunkTriangles) {
+        const size_t end = std::min(triangles, t + kChunkTriangles);
+        uint32_t chunk_lo, chunk_hi;
+        indexWindow(head, t, end, &chunk_lo, &chunk_hi);
+        const uint32_t new_lo = std::min(lo, chunk_lo), new_hi = std::max(hi, chunk_hi);
+        if (size_t(new_hi) - new_lo + 1 > kWindowVertices) {
+          if (t > resume) break;
+          // A chunk that alone reaches across more (scattered indices): the rest of the draw
+          // in one window of all its vertices.
+          lo = 0;
+          hi = uint32_t(head.prim->positions.size() - 1);
+          for (; t < triangles; t += kChunkTriangles)
+            arena.chunks.push_back({uint32_t(group), t, std::min(triangles, t + kChunkTriangles)});
+          break;
+        }
+        lo = new_lo;
+        hi = new_hi;
+        arena.chunks.push_back({uint32_t(group), t, end});
+      }
+      arena.vertex_base.push_back(0);
+      arena.vertex_first.push_back(lo);
+      if (!arena.chunks.empty()) {
+        total = size_t(hi) - lo + 1;
+        for (size_t v = lo; v <= hi; v += kVertexBlock)
+          arena.vertex_jobs.push_back({uint32_t(group), v, std::min(size_t(hi) + 1, v + kVertexBlock)});
+      }
+      resume = t < triangles ? t : 0;
+      group_end = t < triangles ? group : group + 1;  // the same draw again, from `resume`
+    } else {
+      do {
+        const size_t n = draws[group_end].prim->positions.size();
+        const size_t triangles = draws[group_end].prim->indices.size() / 3;
+        arena.vertex_base.push_back(total);
+        arena.vertex_first.push_back(0);
+        for (size_t v = 0; v < n; v += kVertexBlock)
+          arena.vertex_jobs.push_back({uint32_t(group_end), v, std::min(n, v + kVertexBlock)});
+        for (size_t t = 0; t < triangles; t += kChunkTriangles)
+          arena.chunks.push_back({uint32_t(group_end), t, std::min(triangles, t + kChunkTriangles)});
+        total += n;
+        ++group_end;
+      } while (group_end < draws.size() && total + draws[group_end].prim->positions.size() <= kVertexBudget);
+    }
     arena.verts.resize(total);
     arena.screen.resize(total);
     forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
       const VertexJob& job = arena.vertex_jobs[i];
-      const size_t at = arena.vertex_base[job.draw - group] + job.first;
+      const size_t at = arena.vertex_base[job.draw - group] + (job.first - arena.vertex_first[job.draw - group]);
       transformVertices(frame, draws[job.draw], job.first, job.last, arena.verts.data() + at, &kernels);
       for (size_t v = at; v < at + (job.last - job.first); ++v)
         arena.screen[v] = {arena.verts[v].sx, arena.verts[v].sy, arena.verts[v].outcode};
@@ -309,15 +369,15 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       forEach(arena.results.size(), 2, [&](size_t j) {
         const Chunk& chunk = arena.chunks[c + j];
         ChunkResult& r = arena.results[j];
-        const ClipVertex* verts = arena.verts.data() + arena.vertex_base[chunk.draw - group];
+        const size_t base = arena.vertex_base[chunk.draw - group];
+        const size_t first_vertex = arena.vertex_first[chunk.draw - group];
         const Draw& draw = draws[chunk.draw];
         uint8_t codes[kChunkTriangles];  // most triangles of dense meshes are dropped here
-        const simd::ScreenVertices screen =
-            screenVertices(arena.screen.data() + arena.vertex_base[chunk.draw - group]);
+        const simd::ScreenVertices screen = screenVertices(arena.screen.data() + base, first_vertex);
         kernels.cull_triangles(draw.prim->indices.data() + 3 * chunk.first, chunk.last - chunk.first,
                                screen, cullParams(frame, draw), codes);
-        r.next = setupTriangles(frame, draw, verts, chunk.first, chunk.last, records.data() + r.base,
-                                r.capacity, &r.count, &r.counts, codes);
+        r.next = setupTriangles(frame, draw, arena.verts.data() + base, first_vertex, chunk.first,
+                                chunk.last, records.data() + r.base, r.capacity, &r.count, &r.counts, codes);
         for (size_t i = r.base; i < r.base + r.count; ++i) {
           const simd::TriangleSetup& t = records[i];
           record_draw[i] = chunk.draw;

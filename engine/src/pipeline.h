@@ -183,7 +183,8 @@ struct SetupCounts {
 };
 
 // The front end after the vertex stage, for triangles [first, last) of a draw whose
-// vertices (all of them, transformed) are `verts`: clips, sets up and culls each triangle in
+// vertices (transformed; verts[i] is vertex first_vertex + i, a window holding every vertex
+// these triangles use) are `verts`: clips, sets up and culls each triangle in
 // index order and fills flat lighting. The setups that reach the rasterizer go to out[],
 // in order (a clipped triangle may give several). Stops before a triangle when fewer than
 // kMaxSetupsPerTriangle slots of `capacity` remain. Returns the first triangle not done
@@ -191,7 +192,7 @@ struct SetupCounts {
 // `codes`, when given, are cull_triangles' codes of triangles [first, last): those marked
 // kCullDrop are counted as culled without being looked at again.
 size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
-                      size_t first, size_t last, TriangleSetup* out, size_t capacity,
+                      size_t first_vertex, size_t first, size_t last, TriangleSetup* out, size_t capacity,
                       size_t* count, SetupCounts* counts, const uint8_t* codes = nullptr);
 
 // Stage timings: lap() returns the wall-clock milliseconds since the previous lap.

@@ -78,7 +78,7 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
 }
 
 size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
-                      size_t first, size_t last, TriangleSetup* out, size_t capacity,
+                      size_t first_vertex, size_t first, size_t last, TriangleSetup* out, size_t capacity,
                       size_t* count, SetupCounts* counts, const uint8_t* codes) {
   const uint32_t mask = varyingMask(frame, draw);
   const uint32_t* idx = draw.prim->indices.data();
@@ -90,7 +90,8 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
       ++counts->culled;
       continue;
     }
-    const ClipVertex* tri[3] = {&verts[idx[3 * t]], &verts[idx[3 * t + 1]], &verts[idx[3 * t + 2]]};
+    const ClipVertex* tri[3] = {&verts[idx[3 * t] - first_vertex], &verts[idx[3 * t + 1] - first_vertex],
+                                &verts[idx[3 * t + 2] - first_vertex]};
     ClipVertex poly[kMaxClipVertices];
     bool clipped = false;
     const int corners = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);

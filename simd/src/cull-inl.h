@@ -97,7 +97,7 @@ void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& 
     for (size_t i = 0; i < n; ++i) {
       uint32_t outcode = 0;
       for (int k = 0; k < 3; ++k) {
-        const size_t at = size_t(tri[3 * i + k]) * v.stride;
+        const size_t at = size_t(tri[3 * i + k] - v.first) * v.stride;
         x[k][i] = double(v.x[at]);
         y[k][i] = double(v.y[at]);
         outcode |= v.outcode[at];

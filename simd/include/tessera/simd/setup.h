@@ -21,13 +21,15 @@ enum CullCode : uint8_t {
 };
 
 // What the cull reads of each transformed vertex: 16.8 window position and clip outcode,
-// vertex i's at x[i * stride], y[i * stride], outcode[i * stride] (stride in 4-byte words,
-// so that the three can point into an array of the engine's vertex structs).
+// vertex i's at x[(i - first) * stride], y[...], outcode[...] (stride in 4-byte words, so
+// that the three can point into an array of the engine's vertex structs; `first`: the
+// arrays hold a window of a draw's vertices, from vertex `first` on).
 struct ScreenVertices {
   const int32_t* x;
   const int32_t* y;
   const uint32_t* outcode;
   size_t stride;
+  uint32_t first = 0;
 };
 
 struct CullParams {
@@ -88,10 +90,11 @@ inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullP
 // The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles.
 inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, uint32_t c,
                              const CullParams& p) {
-  const size_t s = v.stride;
-  if ((v.outcode[a * s] | v.outcode[b * s] | v.outcode[c * s]) != 0) return kCullClip;
-  const int32_t x[3] = {v.x[a * s], v.x[b * s], v.x[c * s]};
-  const int32_t y[3] = {v.y[a * s], v.y[b * s], v.y[c * s]};
+  const size_t s = v.stride, ia = size_t(a - v.first) * s, ib = size_t(b - v.first) * s,
+               ic = size_t(c - v.first) * s;
+  if ((v.outcode[ia] | v.outcode[ib] | v.outcode[ic]) != 0) return kCullClip;
+  const int32_t x[3] = {v.x[ia], v.x[ib], v.x[ic]};
+  const int32_t y[3] = {v.y[ia], v.y[ib], v.y[ic]};
   TriangleSetup t;
   bool swapped;
   return setupEdges(x, y, p, &t, &swapped) ? kCullSetup : kCullDrop;
