@@ -287,8 +287,9 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     // The vertex stage for a group: whole draws of at most kVertexBudget vertices together,
     // one larger draw alone, or of a draw above kWindowVertices the window of its vertices
     // that a run of its chunks uses, at most kWindowVertices wide (a mesh's triangles mostly
-    // use nearby vertices; wider only when a single chunk needs it), so that memory stays
-    // bounded for huge meshes. (Windows of 2^15..2^18 vertices were tried for every large
+    // use nearby vertices; when a single chunk already reaches across more, the rest of the
+    // draw goes in one window of all its vertices), so that memory stays bounded for huge
+    // meshes. (Windows of 2^15..2^18 vertices were tried for every large
     // draw, to keep vertices in cache until set-up: on grid 1000 they were 5-15 % slower on
     // two threads, more fork-join phases for no cache gain.)
     size_t group_end = group, total = 0;
