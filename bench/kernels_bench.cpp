@@ -71,35 +71,17 @@ constexpr int kFrameW = 1920, kFrameH = 1080;
 constexpr int kTile = 64, kTileStride = kTile + 16;
 constexpr int kTileX = 640, kTileY = 448;  // a tile in the middle of the frame
 
-// Triangle set-up as engine/src/setup.cpp does it (order, top-left bias, bounding box, planes
-// of depth only: coverage reads nothing else).
+// Triangle set-up by the set-up's own simd::setupEdges (no face culling), and a depth plane
+// (coverage reads nothing else).
 bool setupTriangle(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2, float z,
                    simd::TriangleSetup* out) {
   simd::TriangleSetup t{};
-  int32_t x[3] = {x0, x1, x2}, y[3] = {y0, y1, y2};
-  int64_t area2 = (int64_t(x[1]) - x[0]) * (int64_t(y[2]) - y[0]) - (int64_t(x[2]) - x[0]) * (int64_t(y[1]) - y[0]);
-  if (area2 == 0) return false;
-  if (area2 < 0) {
-    std::swap(x[1], x[2]);
-    std::swap(y[1], y[2]);
-    area2 = -area2;
-  }
-  t.area2 = area2;
-  for (int i = 0; i < 3; ++i) t.x[i] = x[i], t.y[i] = y[i];
-  for (int i = 0; i < 3; ++i) {
-    const int j = i == 2 ? 0 : i + 1;
-    const int32_t dx = x[j] - x[i], dy = y[j] - y[i];
-    t.edge_bias[i] = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
-  }
-  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
-  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
-  t.min_x = std::max(0, first_pixel(std::min({x[0], x[1], x[2]})));
-  t.min_y = std::max(0, first_pixel(std::min({y[0], y[1], y[2]})));
-  t.max_x = std::min(kFrameW - 1, last_pixel(std::max({x[0], x[1], x[2]})));
-  t.max_y = std::min(kFrameH - 1, last_pixel(std::max({y[0], y[1], y[2]})));
-  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
-  t.origin_x = float(x[0]) / 256.0f;
-  t.origin_y = float(y[0]) / 256.0f;
+  const int32_t x[3] = {x0, x1, x2}, y[3] = {y0, y1, y2};
+  bool swapped;
+  if (!simd::setupEdges(x, y, {kFrameW, kFrameH, false, false}, &t, &swapped)) return false;
+  t.back_facing = 0;
+  t.origin_x = float(t.x[0]) / 256.0f;
+  t.origin_y = float(t.y[0]) / 256.0f;
   t.z = {z, 1e-4f, -2e-4f};
   *out = t;
   return true;

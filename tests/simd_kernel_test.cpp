@@ -54,6 +54,7 @@
 #include "per_target.h"
 #include "tessera/simd/dispatch.h"
 #include "tessera/simd/fragment.h"
+#include "tessera/simd/setup.h"
 
 namespace tessera {
 namespace {
@@ -335,38 +336,18 @@ float specialFloat(Gen& g) {
   return g.pick(s);
 }
 
-// A TriangleSetup from three 16.8 vertices, ordered, biased and bounded the way
-// engine/src/setup.cpp does it; planes are left for the caller. False: zero area or no pixel
-// of the frame.
+// A TriangleSetup from three 16.8 vertices, ordered, biased and bounded by the set-up's own
+// simd::setupEdges (no face culling; tiny triangles that cover no centre are kept: the
+// kernels must handle them too); planes are left for the caller. False: zero area or no
+// pixel of the frame.
 bool makeTriangle(const int32_t (&vx)[3], const int32_t (&vy)[3], int frame_w, int frame_h,
                   simd::TriangleSetup* out) {
   simd::TriangleSetup t{};
-  int32_t x[3] = {vx[0], vx[1], vx[2]}, y[3] = {vy[0], vy[1], vy[2]};
-  int64_t area2 = (int64_t(x[1]) - x[0]) * (int64_t(y[2]) - y[0]) - (int64_t(x[2]) - x[0]) * (int64_t(y[1]) - y[0]);
-  if (area2 == 0) return false;
-  if (area2 < 0) {
-    std::swap(x[1], x[2]);
-    std::swap(y[1], y[2]);
-    area2 = -area2;
-  }
-  t.area2 = area2;
-  for (int i = 0; i < 3; ++i) t.x[i] = x[i], t.y[i] = y[i];
-  for (int i = 0; i < 3; ++i) {
-    const int j = i == 2 ? 0 : i + 1;
-    const int64_t dx = int64_t(x[j]) - x[i], dy = int64_t(y[j]) - y[i];
-    t.edge_bias[i] = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
-  }
-  const int32_t lo_x = std::min({x[0], x[1], x[2]}), hi_x = std::max({x[0], x[1], x[2]});
-  const int32_t lo_y = std::min({y[0], y[1], y[2]}), hi_y = std::max({y[0], y[1], y[2]});
-  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
-  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
-  t.min_x = std::max(0, first_pixel(lo_x));
-  t.min_y = std::max(0, first_pixel(lo_y));
-  t.max_x = std::min(frame_w - 1, last_pixel(hi_x));
-  t.max_y = std::min(frame_h - 1, last_pixel(hi_y));
-  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
-  t.origin_x = float(x[0]) / 256.0f;
-  t.origin_y = float(y[0]) / 256.0f;
+  bool swapped;
+  if (!simd::setupEdges(vx, vy, {frame_w, frame_h, false, false}, &t, &swapped)) return false;
+  t.back_facing = 0;
+  t.origin_x = float(t.x[0]) / 256.0f;
+  t.origin_y = float(t.y[0]) / 256.0f;
   *out = t;
   return true;
 }

@@ -163,10 +163,11 @@ simd::CullParams cullParams(const Frame& frame, const Draw& draw);
 // Sets up triangle (a, b, c) (post-clip, w > 0). Returns false when it covers no pixel
 // centre (tested exactly when its box has at most 2x2 centres), is degenerate, or is culled
 // as back-facing.
-// flat_ds is not filled (see faceLighting).
+// flat_ds is not filled (see faceLighting). covers_a_centre: the caller knows it covers one
+// (cull_triangles said so), which skips the test.
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
-                   TriangleSetup* out);
+                   TriangleSetup* out, bool covers_a_centre = false);
 
 // The most setups one input triangle can give (its clipped polygon as a fan).
 inline constexpr size_t kMaxSetupsPerTriangle = kMaxClipVertices - 2;

@@ -54,10 +54,11 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
-                   TriangleSetup* out) {
+                   TriangleSetup* out, bool covers_a_centre) {
   const int32_t x[3] = {a.sx, b.sx, c.sx}, y[3] = {a.sy, b.sy, c.sy};
   bool swapped;
   if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
+  if (!covers_a_centre && simd::missesEveryCentre(*out)) return false;
   TriangleSetup& t = *out;
   const ClipVertex* v[3] = {&a, swapped ? &c : &b, swapped ? &b : &c};
   const float q[3] = {v[0]->q, v[1]->q, v[2]->q};
@@ -104,7 +105,9 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
       const ClipVertex& b = clipped ? poly[k] : *tri[1];
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
       TriangleSetup& setup = out[n];
-      if (!setupTriangle(frame, draw, a, b, c, mask, &setup)) continue;
+      // The cull kernel has already tested an unclipped triangle's centres.
+      const bool tested = codes && codes[t - first] == simd::kCullSetup;
+      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, tested)) continue;
       if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
         const int side = setup.back_facing ? 1 : 0;
         if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);

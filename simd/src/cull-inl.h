@@ -1,9 +1,10 @@
-// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges() of
-// setup.h) over a batch of triangles, in double lanes. 16.8 coordinates, the area's
-// products and the edge functions at the few pixel centres of a tiny triangle are all
-// integers below 2^51, so every step is exact in doubles and gives setupEdges()'s 64-bit
-// integer results; floor() of a coordinate / 256 is its arithmetic shift. No branch depends
-// on one triangle, so the dense meshes' random drop/keep pattern costs no mispredictions.
+// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges() and
+// missesEveryCentre() of setup.h) over a batch of triangles, in double lanes. 16.8
+// coordinates, the area's products and the edge functions at the few pixel centres of a
+// tiny triangle are all integers below 2^51, so every step is exact in doubles and gives
+// their 64-bit integer results; floor() of a coordinate / 256 is its arithmetic shift. No
+// branch depends on one triangle, so the dense meshes' random drop/keep pattern costs no
+// mispredictions.
 #if defined(TESSERA_SIMD_CULL_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_CULL_INL_H_
 #undef TESSERA_SIMD_CULL_INL_H_

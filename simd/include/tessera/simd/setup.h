@@ -1,5 +1,6 @@
 // The integer half of triangle set-up — orientation, culling, fill-rule biases, pixel
-// bounding box, and the exact no-pixel test for tiny triangles — and the batch form the
+// bounding box (setupEdges), and the exact no-pixel test for tiny triangles
+// (missesEveryCentre) — and the batch form the
 // fast path runs first (Kernels::cull_triangles): most triangles of a dense mesh are
 // dropped there, in vectors, before the scalar set-up (engine/src/setup.cpp) sees them.
 // The planes are left to that scalar set-up.
@@ -42,8 +43,7 @@ struct CullParams {
 // counter-clockwise in y-down window space (area2 > 0; *swapped when 1 and 2 changed
 // places), back_facing, edge biases (top-left rule), the pixel bounding box clipped to the
 // frame. Returns false — t then partly written — when the triangle is degenerate, a culled
-// back face, outside the frame, or its box holds at most 2x2 pixel centres and it covers
-// none of them (the bulk of a dense mesh: dropped before its planes are paid for).
+// back face or outside the frame.
 inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullParams& p,
                        TriangleSetup* out, bool* swapped) {
   TriangleSetup& t = *out;
@@ -73,18 +73,21 @@ inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullP
   t.min_y = std::max(0, first_pixel(std::min({y[0], y[1], y[2]})));
   t.max_x = std::min(p.width - 1, last_pixel(std::max({x[0], x[1], x[2]})));
   t.max_y = std::min(p.height - 1, last_pixel(std::max({y[0], y[1], y[2]})));
-  if (t.min_x > t.max_x || t.min_y > t.max_y) return false;
-  if (t.max_x - t.min_x <= 1 && t.max_y - t.min_y <= 1) {
-    bool covers = false;
-    for (int py = t.min_y; py <= t.max_y; ++py)
-      for (int px = t.min_x; px <= t.max_x; ++px) {
-        const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
-        covers |= edgeValue(t, 0, cx, cy) >= 0 && edgeValue(t, 1, cx, cy) >= 0 &&
-                  edgeValue(t, 2, cx, cy) >= 0;
-      }
-    if (!covers) return false;
-  }
-  return true;
+  return t.min_x <= t.max_x && t.min_y <= t.max_y;
+}
+
+// True when t (set up by setupEdges) has a box of at most 2x2 pixel centres and covers none
+// of them: the bulk of a dense mesh, dropped before its planes are paid for.
+inline bool missesEveryCentre(const TriangleSetup& t) {
+  if (t.max_x - t.min_x > 1 || t.max_y - t.min_y > 1) return false;
+  bool covers = false;
+  for (int py = t.min_y; py <= t.max_y; ++py)
+    for (int px = t.min_x; px <= t.max_x; ++px) {
+      const int64_t cx = int64_t(px) * 256 + 128, cy = int64_t(py) * 256 + 128;
+      covers |= edgeValue(t, 0, cx, cy) >= 0 && edgeValue(t, 1, cx, cy) >= 0 &&
+                edgeValue(t, 2, cx, cy) >= 0;
+    }
+  return !covers;
 }
 
 // The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles.
@@ -97,7 +100,7 @@ inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, ui
   const int32_t y[3] = {v.y[ia], v.y[ib], v.y[ic]};
   TriangleSetup t;
   bool swapped;
-  return setupEdges(x, y, p, &t, &swapped) ? kCullSetup : kCullDrop;
+  return setupEdges(x, y, p, &t, &swapped) && !missesEveryCentre(t) ? kCullSetup : kCullDrop;
 }
 
 }  // namespace tessera::simd
