@@ -3,7 +3,8 @@
 // shadeFragment()'s varying() of fragment.h, lane by lane in their order of operations.
 //
 // A span's triangle data comes either from one triangle for every lane (UniformTri:
-// broadcasts) or from each lane's own triangle (GatheredTri: gathers, deferred shading).
+// broadcasts) or from each lane's own triangle (deferred shading): SelectedTri when the
+// span has a few triangles (broadcasts and blends), GatheredTri otherwise (gathers).
 #if defined(TESSERA_SIMD_INTERP_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_INTERP_INL_H_
 #undef TESSERA_SIMD_INTERP_INL_H_
@@ -73,6 +74,28 @@ struct GatheredTri {
   HWY_INLINE hn::Vec<D> at(D d, size_t offset) const {
     const hn::RebindToSigned<D> di;
     return hn::GatherIndex(d, records, hn::Add(base, hn::Set(di, int32_t(offset))));
+  }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const {
+    const hn::RebindToSigned<D> di;
+    const auto v = hn::BitCast(di, at(d, kOffBack));
+    return hn::RebindMask(d, hn::Not(hn::Eq(v, hn::Zero(di))));
+  }
+};
+
+// Each lane its own triangle among a few (deferred shading, where a span crosses triangle
+// edges): a field is the first triangle's value broadcast, overwritten in each further
+// triangle's lanes by its own broadcast. The lanes get the values a gather would give them;
+// a few broadcasts and blends cost less than one gather.
+template <class D>
+struct SelectedTri {
+  static constexpr int kMax = 8;  // more distinct triangles than this: GatheredTri
+  const float* record[kMax];
+  hn::Mask<D> lanes[kMax];  // lanes[j] of triangle j; lanes[0] unused (it fills every lane)
+  int count = 0;
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const {
+    hn::Vec<D> v = hn::Set(d, record[0][offset]);
+    for (int j = 1; j < count; ++j) v = hn::IfThenElse(lanes[j], hn::Set(d, record[j][offset]), v);
+    return v;
   }
   HWY_INLINE hn::Mask<D> backFacing(D d) const {
     const hn::RebindToSigned<D> di;

@@ -251,7 +251,18 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
           const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
           const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
           VU rgba;
-          const MF keep = ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
+          // The distinct triangles of this draw's lanes: a few are selected, more gathered.
+          SelectedTri<decltype(d)> few;
+          MF rest = here;
+          while (!hn::AllFalse(d, rest) && few.count < SelectedTri<decltype(d)>::kMax) {
+            const uint32_t id = hn::ExtractLane(ids, size_t(hn::FindFirstTrue(d, rest)));
+            const MF mine = hn::RebindMask(d, hn::Eq(ids, hn::Set(du, id)));
+            few.record[few.count] = base + size_t(id) * kRecordFloats;
+            few.lanes[few.count++] = mine;
+            rest = hn::AndNot(mine, rest);
+          }
+          const MF keep = hn::AllFalse(d, rest) ? ShadeSpan(d, few, params[k], px, py, here, color, &rgba)
+                                                : ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
           color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
           todo = hn::AndNot(here, todo);
         }
