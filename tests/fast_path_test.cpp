@@ -900,7 +900,7 @@ Scene nearPlaneScene(int triangles, uint32_t seed) {
   return s;
 }
 
-TEST(FrontEnd, ChunksThatRunOutOfSlotsEqualReference) {
+TEST(FrontEnd, HeavilyClippedChunksEqualReference) {
   const Scene scene = nearPlaneScene(3000, 7);
   Camera cam;
   cam.eye = glm::vec3(0.0f);
@@ -916,7 +916,8 @@ TEST(FrontEnd, ChunksThatRunOutOfSlotsEqualReference) {
     o.tile_size = 32;
     const Output ref = renderReference(scene, cam, o, Target{160, 90});
     ASSERT_TRUE(ref.status.ok()) << ref.status.error;
-    // The premise: clipping gives ~1.6 setups per triangle (a chunk has room for 1.25).
+    // The premise: every triangle is clipped, ~1.6 setups each; each reserves
+    // kMaxSetupsPerTriangle slots, so rounds are cut by clipped triangles' reservations.
     EXPECT_EQ(ref.stats.triangles_clipped, 3000u);
     EXPECT_GT(ref.stats.triangles_drawn, 4200u);
     for (int threads : {1, 2, 3}) {

@@ -7,10 +7,9 @@
 // blocks of vertices), then its triangles are cut into chunks that are clipped and set up in
 // parallel, each into its own stretch of the round's record slots. Binning then walks the
 // chunks in order, so every bin lists triangles in submission order without locks. A chunk
-// whose clipping produced more setups than its slots hold stops early; it and the chunks
-// after it are redone in the next round (the later chunks' work is dropped: rare, and
-// order-preserving). Each round's tiles are then rasterized in parallel, each tile by one
-// worker at a time.
+// reserves the slots its triangles can fill, known exactly from the vector cull that runs
+// ahead of set-up (one per triangle it keeps, more for one to be clipped). Each round's tiles
+// are then rasterized in parallel, each tile by one worker at a time.
 //
 // Opaque triangles are shaded deferred: the visibility kernel records, per pixel, the last
 // triangle that passed the depth test, and the resolve kernel shades each such pixel once
@@ -53,12 +52,16 @@
 namespace tessera::pipeline {
 namespace {
 
-// Record slots per round: ~2 MiB of records on one thread, cache-resident while binned and
-// rasterized; with workers, larger rounds mean fewer parallel phases, each of which waits
-// for its slowest worker (2^15 beat 2^14 by 5-6 % on 2 threads for sphere 512 and grid 1000).
-constexpr size_t kRoundSlots = 1 << 12;
+// Record slots per round. Every round resolves each tile it touches once, so fewer rounds
+// are cheaper, but their records should still be in cache when rasterized: on one thread
+// 2^14 beat 2^12 by 16 % on the bunny and tied on grid 1000 and sphere 512; with workers,
+// each parallel phase waits for its slowest worker (2^15 beat 2^14 by 5-6 % on 2 threads
+// for sphere 512 and grid 1000; 2^16 tied).
+constexpr size_t kRoundSlots = 1 << 14;
 constexpr size_t kParallelRoundSlots = 1 << 15;
 constexpr size_t kChunkTriangles = 512;   // set up by one worker
+static_assert(kChunkTriangles * kMaxSetupsPerTriangle <= kRoundSlots, "a round takes any one chunk");
+constexpr size_t kCullBatchChunks = 1024; // culled ahead of set-up (512 KiB of codes)
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
@@ -85,7 +88,7 @@ struct Chunk {  // triangles [first, last) of draws[draw]
   size_t first, last;
 };
 struct ChunkResult {  // a chunk's stretch of record slots in this round, and what it did
-  size_t base, capacity, count, next;
+  size_t base, capacity, count;
   SetupCounts counts;
 };
 struct TileRect {  // the tiles a record's bounding box overlaps, inclusive
@@ -126,7 +129,7 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 struct FastArena {
   explicit FastArena(const Allocator* h)
       : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
-        verts(h), screen(h), vertex_base(h), vertex_first(h), vertex_jobs(h), chunks(h), results(h), views(h), params(h),
+        verts(h), screen(h), vertex_base(h), vertex_first(h), vertex_jobs(h), chunks(h), codes(h), slots(h), results(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint32_t> busy;         // the tiles with work in the current round
@@ -141,6 +144,8 @@ struct FastArena {
   Scratch<size_t> vertex_first;    // and the index of the first of them (0 but in a window)
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
+  Scratch<uint8_t> codes;          // cull codes of a batch of chunks, kChunkTriangles per chunk
+  Scratch<size_t> slots;           // and the record slots each chunk can fill
   Scratch<ChunkResult> results;
   Scratch<simd::TextureView> views;
   Scratch<simd::DrawParams> params;
@@ -153,7 +158,8 @@ struct FastArena {
                scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
                scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
                scratchBytes(bins) + scratchBytes(verts) + scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(vertex_first) +
-               scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(results) +
+               scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(slots) +
+               scratchBytes(results) +
                scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
     return n;
@@ -355,30 +361,50 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     });
     stats->stages.geometry_ms += clock.lap();
 
+    // The cull runs ahead of set-up, over batches of chunks: with each triangle's code known,
+    // a round reserves exactly the slots its chunks can fill (setupSlots), so on a dense mesh,
+    // where most triangles are dropped, a round holds several times more triangles than a
+    // guess of slots per triangle would allow, and no chunk ever runs out of room.
+    size_t coded_first = 0, coded_end = 0;  // chunks [coded_first, coded_end) have codes
     for (size_t c = 0; c < arena.chunks.size();) {
-      // This round's chunks, each with room for its setups (clipping may add some).
+      if (c == coded_end) {
+        coded_first = c;
+        coded_end = std::min(arena.chunks.size(), c + kCullBatchChunks);
+        arena.codes.resize((coded_end - coded_first) * kChunkTriangles);
+        arena.slots.resize(coded_end - coded_first);
+        forEach(coded_end - coded_first, 2, [&](size_t j) {
+          const Chunk& chunk = arena.chunks[coded_first + j];
+          const Draw& draw = draws[chunk.draw];
+          const size_t base = arena.vertex_base[chunk.draw - group];
+          const simd::ScreenVertices screen =
+              screenVertices(arena.screen.data() + base, arena.vertex_first[chunk.draw - group]);
+          uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
+          const size_t n = chunk.last - chunk.first;
+          kernels.cull_triangles(draw.prim->indices.data() + 3 * chunk.first, n, screen, cullParams(frame, draw),
+                                 codes);
+          size_t slots = 0;
+          for (size_t i = 0; i < n; ++i) slots += setupSlots(codes[i]);
+          arena.slots[j] = slots;
+        });
+      }
+      // This round's chunks, as many as their slots allow (at least one: see kRoundSlots).
       arena.results.clear();
       size_t slots = 0;
-      for (size_t k = c; k < arena.chunks.size(); ++k) {
-        const size_t triangles = arena.chunks[k].last - arena.chunks[k].first;
-        const size_t capacity = std::min(triangles * kMaxSetupsPerTriangle,
-                                         triangles + triangles / 4 + kMaxSetupsPerTriangle);
+      for (size_t k = c; k < coded_end; ++k) {
+        const size_t capacity = arena.slots[k - coded_first];
         if (slots + capacity > round_slots) break;
-        arena.results.push_back({slots, capacity, 0, 0, {}});
+        arena.results.push_back({slots, capacity, 0, {}});
         slots += capacity;
       }
       forEach(arena.results.size(), 2, [&](size_t j) {
         const Chunk& chunk = arena.chunks[c + j];
         ChunkResult& r = arena.results[j];
-        const size_t base = arena.vertex_base[chunk.draw - group];
-        const size_t first_vertex = arena.vertex_first[chunk.draw - group];
         const Draw& draw = draws[chunk.draw];
-        uint8_t codes[kChunkTriangles];  // most triangles of dense meshes are dropped here
-        const simd::ScreenVertices screen = screenVertices(arena.screen.data() + base, first_vertex);
-        kernels.cull_triangles(draw.prim->indices.data() + 3 * chunk.first, chunk.last - chunk.first,
-                               screen, cullParams(frame, draw), codes);
-        r.next = setupTriangles(frame, draw, arena.verts.data() + base, first_vertex, chunk.first,
-                                chunk.last, records.data() + r.base, r.capacity, &r.count, &r.counts, codes);
+        const uint8_t* codes = arena.codes.data() + (c + j - coded_first) * kChunkTriangles;
+        // All of the chunk's triangles: its capacity is what they can fill.
+        setupTriangles(frame, draw, arena.verts.data() + arena.vertex_base[chunk.draw - group],
+                       arena.vertex_first[chunk.draw - group], chunk.first, chunk.last,
+                       records.data() + r.base, r.capacity, &r.count, &r.counts, codes);
         for (size_t i = r.base; i < r.base + r.count; ++i) {
           const simd::TriangleSetup& t = records[i];
           record_draw[i] = chunk.draw;
@@ -386,23 +412,15 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
                       uint16_t(t.max_x >> shift), uint16_t(t.max_y >> shift)};
         }
       });
-      // Binning in chunk order = submission order, up to the first chunk that ran out of
-      // room; the rest of that chunk (and the chunks after it) go to the next round.
-      size_t next = c;
-      for (size_t j = 0; j < arena.results.size(); ++j) {
-        const ChunkResult& r = arena.results[j];
+      // Binning in chunk order = submission order.
+      for (const ChunkResult& r : arena.results) {
         r.counts.addTo(stats);
         for (size_t i = r.base; i < r.base + r.count; ++i)
           for (int ty = rects[i].y0; ty <= rects[i].y1; ++ty)
             for (int tx = rects[i].x0; tx <= rects[i].x1; ++tx)
               bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(i));
-        Chunk& chunk = arena.chunks[c + j];
-        if (r.next < chunk.last) {
-          chunk.first = r.next;
-          break;
-        }
-        next = c + j + 1;
       }
+      const size_t next = c + arena.results.size();
       stats->stages.setup_ms += clock.lap();
       rasterRound();
       stats->stages.raster_ms += clock.lap();

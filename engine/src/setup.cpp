@@ -85,7 +85,8 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
   const uint32_t* idx = draw.prim->indices.data();
   size_t n = 0;
   size_t t = first;
-  for (; t < last && n + kMaxSetupsPerTriangle <= capacity; ++t) {
+  for (; t < last; ++t) {
+    if (n + (codes ? setupSlots(codes[t - first]) : kMaxSetupsPerTriangle) > capacity) break;
     ++counts->in;
     if (codes && codes[t - first] == simd::kCullDrop) {
       ++counts->culled;
