@@ -96,7 +96,9 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
                                 &verts[idx[3 * t + 2] - first_vertex]};
     ClipVertex poly[kMaxClipVertices];
     bool clipped = false;
-    const int corners = clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
+    // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
+    const bool inside = codes && codes[t - first] == simd::kCullSetup;
+    const int corners = inside ? 3 : clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
     if (clipped) ++counts->clipped;
     const size_t before = n;
     float flat[2][6];  // flat lighting (D, S) of this face, front and back side
@@ -107,8 +109,7 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
       TriangleSetup& setup = out[n];
       // The cull kernel has already tested an unclipped triangle's centres.
-      const bool tested = codes && codes[t - first] == simd::kCullSetup;
-      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, tested)) continue;
+      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, inside)) continue;
       if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
         const int side = setup.back_facing ? 1 : 0;
         if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
