@@ -196,7 +196,7 @@ std::unique_ptr<TextureSet> textureSet(Filter f) {
   std::mt19937 rng(13);
   auto s = std::make_unique<TextureSet>();
   for (int32_t size = 128; size >= 1; size /= 2) {
-    std::vector<uint8_t> data(size_t(size) * size * 4);
+    std::vector<uint8_t> data(simd::paddedTexels(size, size) * 4);
     for (uint8_t& b : data) b = uint8_t(rng());
     s->texels.push_back(std::move(data));
   }

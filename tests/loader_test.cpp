@@ -25,6 +25,14 @@
 namespace tessera {
 namespace {
 
+// A level's texels row by row (levels store them in 4x4 blocks).
+std::vector<uint8_t> rowMajor(const tessera::MipLevel& l) {
+  std::vector<uint8_t> out;
+  for (int y = 0; y < l.height; ++y)
+    for (int x = 0; x < l.width; ++x) out.insert(out.end(), l.texel(x, y), l.texel(x, y) + 4);
+  return out;
+}
+
 namespace fs = std::filesystem;
 
 constexpr int kU8 = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
@@ -837,14 +845,14 @@ TEST(GltfLoader, MaterialsTexturesSamplers) {
   EXPECT_EQ(base.name, "rgba");
   ASSERT_FALSE(base.levels.empty());
   EXPECT_EQ(base.levels[0].width, 2);
-  EXPECT_EQ(base.levels[0].rgba, m.images[0].image);
-  EXPECT_EQ(normal1.levels[0].rgba, m.images[0].image);
+  EXPECT_EQ(rowMajor(base.levels[0]), m.images[0].image);
+  EXPECT_EQ(rowMajor(normal1.levels[0]), m.images[0].image);
   ASSERT_FALSE(normal0.levels.empty());
   ASSERT_EQ(normal0.levels[0].width, 3);
   ASSERT_EQ(normal0.levels[0].height, 1);
   for (int i = 0; i < 3; ++i) {  // grey -> (g, g, g, 255)
     const uint8_t g = m.images[1].image[i];
-    const uint8_t* px = &normal0.levels[0].rgba[4 * i];
+    const uint8_t* px = normal0.levels[0].texel(i, 0);
     EXPECT_EQ(px[0], g);
     EXPECT_EQ(px[1], g);
     EXPECT_EQ(px[2], g);

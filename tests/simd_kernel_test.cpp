@@ -666,7 +666,7 @@ struct TestTexture {
 std::unique_ptr<TestTexture> makeTexture(Gen& g, int32_t w, int32_t h) {
   auto t = std::make_unique<TestTexture>();
   for (;;) {
-    std::vector<uint8_t> data(size_t(w) * size_t(h) * 4);
+    std::vector<uint8_t> data(simd::paddedTexels(w, h) * 4);
     for (uint8_t& b : data) b = uint8_t(g.rng());
     t->texels.push_back(std::move(data));
     t->levels.push_back({t->texels.back().data(), w, h});

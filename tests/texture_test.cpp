@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <random>
@@ -39,8 +40,10 @@ class OwnedTexture {
   OwnedTexture(std::vector<std::pair<int, int>> sizes, std::vector<std::vector<uint8_t>> pixels,
                SamplerState sampler)
       : pixels_(std::move(pixels)) {
-    for (size_t i = 0; i < sizes.size(); ++i)
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      pixels_[i] = blocked(pixels_[i], sizes[i].first, sizes[i].second);
       levels_.push_back({pixels_[i].data(), sizes[i].first, sizes[i].second});
+    }
     view_.levels = levels_.data();
     view_.level_count = int32_t(levels_.size());
     view_.rgb_lut = simd::linearDecodeTable();
@@ -48,6 +51,14 @@ class OwnedTexture {
     view_.sampler = sampler;
   }
   OwnedTexture(const OwnedTexture&) = delete;
+  // A row-major w x h image in the samplers' layout (simd::texelIndex), padding zero.
+  static std::vector<uint8_t> blocked(const std::vector<uint8_t>& rows, int w, int h) {
+    std::vector<uint8_t> b(simd::paddedTexels(w, h) * 4, 0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        std::memcpy(&b[4 * simd::texelIndex(w, x, y)], &rows[(size_t(y) * w + x) * 4], 4);
+    return b;
+  }
   OwnedTexture& operator=(const OwnedTexture&) = delete;
   simd::TextureView& view() { return view_; }
   const simd::TexLevel& level(int i) const { return levels_[i]; }
@@ -440,10 +451,37 @@ TEST(MipChain, SizesDownToOneByOne) {
   EXPECT_EQ(sizes(5, 1), (Sizes{{5, 1}, {2, 1}, {1, 1}}));
   EXPECT_EQ(sizes(1, 7), (Sizes{{1, 7}, {1, 3}, {1, 1}}));
   const Texture t = make(std::vector<uint8_t>(37 * 19 * 4, 1), 37, 19, true, true);
-  for (const MipLevel& l : t.levels) EXPECT_EQ(l.rgba.size(), size_t(l.width) * l.height * 4);
+  // Stored in whole 4x4 blocks: sizes padded up to multiples of 4.
+  for (const MipLevel& l : t.levels)
+    EXPECT_EQ(l.rgba.size(), size_t((l.width + 3) / 4 * 4) * size_t((l.height + 3) / 4 * 4) * 4);
   EXPECT_TRUE(t.mips_in_linear_light);
   EXPECT_FALSE(make(std::vector<uint8_t>(4, 1), 1, 1, false, true).mips_in_linear_light);
   EXPECT_FALSE(make(std::vector<uint8_t>(4, 1), 1, 1, true, false).mips_in_linear_light);
+}
+
+TEST(MipChain, TexelsAreStoredInPaddedBlocks) {
+  // 6x5, texel (x, y) = (x, y, x + 10 y, 255): 4x4 blocks, row by row inside a block.
+  std::vector<uint8_t> px(6 * 5 * 4);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 6; ++x) {
+      uint8_t* p = &px[size_t(y * 6 + x) * 4];
+      p[0] = uint8_t(x), p[1] = uint8_t(y), p[2] = uint8_t(x + 10 * y), p[3] = 255;
+    }
+  const Texture t = make(px, 6, 5, false, false);
+  const MipLevel& l = t.levels[0];
+  ASSERT_EQ(l.rgba.size(), size_t(8 * 8 * 4));
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 6; ++x) ASSERT_EQ(std::memcmp(l.texel(x, y), &px[size_t(y * 6 + x) * 4], 4), 0) << x << "," << y;
+  EXPECT_EQ(l.texel(1, 0), l.rgba.data() + 4);        // next in the block's row
+  EXPECT_EQ(l.texel(0, 1), l.rgba.data() + 16);       // the block's next row
+  EXPECT_EQ(l.texel(4, 0), l.rgba.data() + 64);       // the next block
+  EXPECT_EQ(l.texel(0, 4), l.rgba.data() + 2 * 64);   // the next row of blocks
+  // Padding: copies of the nearest edge texel.
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      if (x >= 6 || y >= 5) {
+        ASSERT_EQ(std::memcmp(l.texel(x, y), l.texel(std::min(x, 5), std::min(y, 4)), 4), 0) << x << "," << y;
+      }
 }
 
 TEST(MipChain, ConstantImagesStayConstant) {
@@ -480,14 +518,14 @@ TEST(MipChain, BoxFilterOfKnownPatterns) {
   for (bool srgb : {false, true}) {
     const Texture t = make(px, 4, 4, srgb, false);  // raw averaging either way
     ASSERT_EQ(t.levels.size(), 3u);
-    const std::vector<uint8_t>& l1 = t.levels[1].rgba;
     // Block means: 25, 127.5 (pairs 128, 128 -> 128, the GL/llvmpipe pairwise rounding), 7, 100.
     const uint8_t want[4] = {25, 128, 7, 100};
     for (int i = 0; i < 4; ++i) {
-      EXPECT_EQ(l1[i * 4], want[i]) << i;
-      EXPECT_EQ(l1[i * 4 + 1], 255 - want[i] + (i == 1 ? 1 : 0)) << i;  // 127.5 rounds up too
-      EXPECT_EQ(l1[i * 4 + 2], 77);
-      EXPECT_EQ(l1[i * 4 + 3], want[i]);
+      const uint8_t* l1 = t.levels[1].texel(i % 2, i / 2);
+      EXPECT_EQ(l1[0], want[i]) << i;
+      EXPECT_EQ(l1[1], 255 - want[i] + (i == 1 ? 1 : 0)) << i;  // 127.5 rounds up too
+      EXPECT_EQ(l1[2], 77);
+      EXPECT_EQ(l1[3], want[i]);
     }
     // Mean 65, but pairwise: (25 + 128 + 1) >> 1 = 77, (7 + 100 + 1) >> 1 = 54, (77 + 54 + 1) >> 1.
     EXPECT_EQ(t.levels[2].rgba[0], 66);
@@ -497,8 +535,8 @@ TEST(MipChain, BoxFilterOfKnownPatterns) {
   std::vector<uint8_t> row(5 * 4);
   for (int i = 0; i < 5; ++i) row[i * 4] = row[i * 4 + 1] = row[i * 4 + 2] = row[i * 4 + 3] = five[i];
   const Texture f = make(row, 5, 1, false, false);
-  EXPECT_EQ(f.levels[1].rgba[0], 15);
-  EXPECT_EQ(f.levels[1].rgba[4], 60);
+  EXPECT_EQ(f.levels[1].texel(0, 0)[0], 15);
+  EXPECT_EQ(f.levels[1].texel(1, 0)[0], 60);
   EXPECT_EQ(f.levels[2].rgba[0], 38);  // 37.5 rounds up
   // 3x3 -> 1x1 averages all nine.
   std::vector<uint8_t> nine(9 * 4);

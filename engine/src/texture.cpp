@@ -1,8 +1,10 @@
 // Textures: RGBA8 images and their mip chains, built once when the texture is made.
 #include <algorithm>
+#include <cstring>
 
 #include "tessera/scene.h"
 #include "tessera/simd/color.h"
+#include "tessera/simd/texture.h"
 
 namespace tessera {
 namespace {
@@ -19,19 +21,33 @@ Span sourceSpan(int d, int n_src, int n_dst) {
   return {2 * d, count};
 }
 
+// A level of width x height texels, its padding not yet filled (padEdges()).
+MipLevel emptyLevel(int width, int height) {
+  MipLevel l;
+  l.width = width;
+  l.height = height;
+  l.rgba.resize(simd::paddedTexels(width, height) * 4);
+  return l;
+}
+
+// The padding texels of the last block column and row: copies of the nearest edge texel.
+void padEdges(MipLevel* l) {
+  const int pw = (l->width + 3) & ~3, ph = (l->height + 3) & ~3;
+  for (int y = 0; y < ph; ++y)
+    for (int x = y < l->height ? l->width : 0; x < pw; ++x)
+      std::memcpy(l->texel(x, y), l->texel(std::min(x, l->width - 1), std::min(y, l->height - 1)), 4);
+}
+
 MipLevel downsample(const MipLevel& src, bool linear_light) {
-  MipLevel dst;
-  dst.width = std::max(1, src.width / 2);
-  dst.height = std::max(1, src.height / 2);
-  dst.rgba.resize(size_t(dst.width) * dst.height * 4);
+  MipLevel dst = emptyLevel(std::max(1, src.width / 2), std::max(1, src.height / 2));
   const uint32_t* decode = simd::srgbDecodeTable();
   const uint32_t* encode = simd::srgbEncodeTable();
   for (int y = 0; y < dst.height; ++y) {
     const Span sy = sourceSpan(y, src.height, dst.height);
     for (int x = 0; x < dst.width; ++x) {
       const Span sx = sourceSpan(x, src.width, dst.width);
-      uint8_t* out = &dst.rgba[(size_t(y) * dst.width + x) * 4];
-      auto texel = [&](int i, int j) { return &src.rgba[(size_t(sy.first + j) * src.width + sx.first + i) * 4]; };
+      uint8_t* out = dst.texel(x, y);
+      auto texel = [&](int i, int j) { return src.texel(sx.first + i, sy.first + j); };
       const int n = sx.count * sy.count;
       for (int c = 0; c < 4; ++c) {
         const bool decode_channel = linear_light && c < 3;
@@ -51,10 +67,15 @@ MipLevel downsample(const MipLevel& src, bool linear_light) {
       }
     }
   }
+  padEdges(&dst);
   return dst;
 }
 
 }  // namespace
+
+// texel() addresses padding too (padEdges): only the public contract asks for x < width.
+const uint8_t* MipLevel::texel(int x, int y) const { return rgba.data() + 4 * simd::texelIndex(width, x, y); }
+uint8_t* MipLevel::texel(int x, int y) { return rgba.data() + 4 * simd::texelIndex(width, x, y); }
 
 Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
                    bool average_in_linear_light, std::string name, Texture* out) {
@@ -66,10 +87,10 @@ Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
   t.name = std::move(name);
   t.srgb = srgb;
   t.mips_in_linear_light = srgb && average_in_linear_light;
-  MipLevel base;
-  base.width = width;
-  base.height = height;
-  base.rgba.assign(rgba, rgba + size_t(width) * height * 4);
+  MipLevel base = emptyLevel(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) std::memcpy(base.texel(x, y), rgba + (size_t(y) * width + x) * 4, 4);
+  padEdges(&base);
   t.levels.push_back(std::move(base));
   while (t.levels.back().width > 1 || t.levels.back().height > 1)
     t.levels.push_back(downsample(t.levels.back(), t.mips_in_linear_light));

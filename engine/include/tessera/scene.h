@@ -40,10 +40,18 @@ struct Sampler {
 // An RGBA8 image with its mip chain. Level 0 is the image (row 0 = uv v 0, glTF's
 // convention); level k+1 is the 2x2 box filter of level k (odd sizes: the last row/column is
 // averaged in; sizes round down, down to 1x1). Build textures with makeTexture().
+//
+// A level's texels are stored in 4x4 blocks, not row by row (texture fetches then touch far
+// fewer cache lines): reach texel (x, y) through texel(). The last block column and row are
+// padded out with copies of the edge texels, so rgba holds ((width + 3) / 4 * 4) *
+// ((height + 3) / 4 * 4) texels.
 struct MipLevel {
   int width = 0;
   int height = 0;
-  std::vector<uint8_t> rgba;  // width * height * 4 bytes
+  std::vector<uint8_t> rgba;  // the blocked texels, 4 bytes each (R, G, B, A)
+  // The 4 bytes of texel (x, y), 0 <= x < width, 0 <= y < height.
+  TESSERA_API const uint8_t* texel(int x, int y) const;
+  TESSERA_API uint8_t* texel(int x, int y);
 };
 
 struct Texture {
