@@ -187,7 +187,7 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
 // The 2x2 texels of bilinear filtering, four gathers. (Row-major levels fetched each row's
 // two texels with one 64-bit gather where no lane wrapped; in 4x4 blocks a column pair
 // straddles two blocks at a quarter of the texels. Measured: blocked levels with four
-// gathers beat row-major ones with pairs, 7-13 % on textured frames.)
+// gathers beat row-major ones with pairs, 4-18 % on textured frames.)
 template <class DU, class VI>
 HWY_INLINE void FetchTexelQuad(DU du, const TexelDecode& dec, const TexLevel& l, VI xa, VI xb, VI ya, VI yb,
                                hn::Vec<DU> t00[4], hn::Vec<DU> t10[4], hn::Vec<DU> t01[4],
