@@ -78,15 +78,19 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) 
                                    hn::Set(d, 256.0f)));
 }
 
-// Raw RGBA8 texels (R in the low byte) at (x, y) of level l: texelIndex() per lane (below
-// 2^31: levels are at most 32768 texels a side).
-template <class DU, class VI>
-HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI x, VI y) {
-  const hn::RebindToSigned<DU> di;
+// texelIndex() per lane (below 2^31: levels are at most 32768 texels a side).
+template <class VI>
+HWY_INLINE VI TexelIndex(const TexLevel& l, VI x, VI y) {
+  const hn::DFromV<VI> di;
   const VI three = hn::Set(di, 3);
   const VI block = hn::Add(hn::Mul(hn::ShiftRight<2>(y), hn::Set(di, (l.width + 3) >> 2)), hn::ShiftRight<2>(x));
-  const VI index = hn::Add(hn::ShiftLeft<4>(block), hn::Add(hn::ShiftLeft<2>(hn::And(y, three)), hn::And(x, three)));
-  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), index);
+  return hn::Add(hn::ShiftLeft<4>(block), hn::Add(hn::ShiftLeft<2>(hn::And(y, three)), hn::And(x, three)));
+}
+
+// Raw RGBA8 texels (R in the low byte) at (x, y) of level l.
+template <class DU, class VI>
+HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI x, VI y) {
+  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), TexelIndex(l, x, y));
 }
 
 #if HWY_TARGET == HWY_AVX3_DL
@@ -184,14 +188,53 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
   FetchTexels(du, dec, l, x, y, out);
 }
 
-// The 2x2 texels of bilinear filtering, four gathers. (Row-major levels fetched each row's
-// two texels with one 64-bit gather where no lane wrapped; in 4x4 blocks a column pair
-// straddles two blocks at a quarter of the texels. Measured: blocked levels with four
-// gathers beat row-major ones with pairs, 4-18 % on textured frames.)
+#if HWY_TARGET <= HWY_AVX3
+// One row of a bilinear footprint, texels (xa, y) and (xb, y), for 16 lanes: where xb's texel
+// follows xa's in memory (the same block row, no wrap: three lanes in four) one 64-bit load
+// fetches both, half the gathered elements; AVX-512's masked gathers then fetch only the
+// other lanes' second texel, and the first texel of a lane sitting on the level's very last
+// texel, whose 64-bit load would end past the level.
+HWY_INLINE void FetchTexelRow(const TexLevel& l, __m512i xa, __m512i xb, __m512i y, __m512i* left,
+                              __m512i* right) {
+  const hn::Full512<int32_t> di;
+  const __m512i a = TexelIndex(l, hn::Vec512<int32_t>{xa}, hn::Vec512<int32_t>{y}).raw;
+  const __m512i b = TexelIndex(l, hn::Vec512<int32_t>{xb}, hn::Vec512<int32_t>{y}).raw;
+  const __mmask16 pair = _mm512_cmpeq_epi32_mask(b, _mm512_add_epi32(a, _mm512_set1_epi32(1)));
+  const __mmask16 safe =
+      _mm512_cmplt_epi32_mask(a, _mm512_set1_epi32(int32_t(paddedTexels(l.width, l.height)) - 1));
+  const void* base = l.rgba;
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i lo = _mm512_mask_i32gather_epi64(zero, __mmask8(safe), _mm512_castsi512_si256(a), base, 4);
+  const __m512i hi = _mm512_mask_i32gather_epi64(zero, __mmask8(safe >> 8), _mm512_extracti64x4_epi64(a, 1), base, 4);
+  HWY_ALIGN static constexpr int32_t kEven[16] = {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30};
+  HWY_ALIGN static constexpr int32_t kOdd[16] = {1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31};
+  __m512i first = _mm512_permutex2var_epi32(lo, hn::Load(di, kEven).raw, hi);
+  __m512i second = _mm512_permutex2var_epi32(lo, hn::Load(di, kOdd).raw, hi);
+  if (__mmask16(~safe)) first = _mm512_mask_i32gather_epi32(first, __mmask16(~safe), a, base, 4);
+  if (__mmask16(~pair)) second = _mm512_mask_i32gather_epi32(second, __mmask16(~pair), b, base, 4);
+  *left = first;
+  *right = second;
+}
+#endif
+
+// The 2x2 texels of bilinear filtering: per row one 64-bit gather of the pairs in one block
+// row on AVX-512 (above), four 32-bit gathers elsewhere.
 template <class DU, class VI>
 HWY_INLINE void FetchTexelQuad(DU du, const TexelDecode& dec, const TexLevel& l, VI xa, VI xb, VI ya, VI yb,
                                hn::Vec<DU> t00[4], hn::Vec<DU> t10[4], hn::Vec<DU> t01[4],
                                hn::Vec<DU> t11[4]) {
+#if HWY_TARGET <= HWY_AVX3
+  if constexpr (hn::MaxLanes(DU()) == 16) {
+    __m512i r00, r10, r01, r11;
+    FetchTexelRow(l, xa.raw, xb.raw, ya.raw, &r00, &r10);
+    FetchTexelRow(l, xa.raw, xb.raw, yb.raw, &r01, &r11);
+    DecodeTexels(du, dec, hn::Vec<DU>{r00}, t00);
+    DecodeTexels(du, dec, hn::Vec<DU>{r10}, t10);
+    DecodeTexels(du, dec, hn::Vec<DU>{r01}, t01);
+    DecodeTexels(du, dec, hn::Vec<DU>{r11}, t11);
+    return;
+  }
+#endif
   FetchTexels(du, dec, l, xa, ya, t00);
   FetchTexels(du, dec, l, xb, ya, t10);
   FetchTexels(du, dec, l, xa, yb, t01);
