@@ -183,6 +183,12 @@ struct SetupCounts {
   }
 };
 
+// The most setups a triangle with cull code `code` can give: none when dropped, one when
+// inside the clip volume (clipTriangle returns it whole), else what clipping may make.
+inline size_t setupSlots(uint8_t code) {
+  return code == simd::kCullDrop ? 0 : code == simd::kCullSetup ? 1 : kMaxSetupsPerTriangle;
+}
+
 // The front end after the vertex stage, for triangles [first, last) of a draw whose
 // vertices (transformed; verts[i] is vertex first_vertex + i, a window holding every vertex
 // these triangles use) are `verts`: clips, sets up and culls each triangle in
@@ -192,12 +198,6 @@ struct SetupCounts {
 // Returns the first triangle not done (last when all are); *count receives the setups written.
 // `codes`, when given, are cull_triangles' codes of triangles [first, last): those marked
 // kCullDrop are counted as culled without being looked at again.
-// The most setups a triangle with cull code `code` can give: none when dropped, one when
-// inside the clip volume (clipTriangle returns it whole), else what clipping may make.
-inline size_t setupSlots(uint8_t code) {
-  return code == simd::kCullDrop ? 0 : code == simd::kCullSetup ? 1 : kMaxSetupsPerTriangle;
-}
-
 size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
                       size_t first_vertex, size_t first, size_t last, TriangleSetup* out, size_t capacity,
                       size_t* count, SetupCounts* counts, const uint8_t* codes = nullptr);

@@ -86,9 +86,11 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
   size_t n = 0;
   size_t t = first;
   for (; t < last; ++t) {
-    if (n + (codes ? setupSlots(codes[t - first]) : kMaxSetupsPerTriangle) > capacity) break;
+    // Without codes, every triangle is one the clipper decides.
+    const uint8_t code = codes ? codes[t - first] : uint8_t(simd::kCullClip);
+    if (n + setupSlots(code) > capacity) break;
     ++counts->in;
-    if (codes && codes[t - first] == simd::kCullDrop) {
+    if (code == simd::kCullDrop) {
       ++counts->culled;
       continue;
     }
@@ -97,7 +99,7 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
     ClipVertex poly[kMaxClipVertices];
     bool clipped = false;
     // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
-    const bool inside = codes && codes[t - first] == simd::kCullSetup;
+    const bool inside = code == simd::kCullSetup;
     const int corners = inside ? 3 : clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
     if (clipped) ++counts->clipped;
     const size_t before = n;
