@@ -26,7 +26,11 @@
 //                                         (the fast path's block) with the kernels, or scalar
 //                                         (twin: the reference path's loop); items: vertices;
 //                                         sets: phong (positions, normals, uv0, as the grid and
-//                                         sphere scenes), bare (positions only)
+//                                         sphere scenes), bare (positions only); records: the
+//                                         phong set as the fast path runs it with Phong shading,
+//                                         transformToRecords() (set-up records of world position,
+//                                         normal, uv0 and screen triples, no full records); its
+//                                         twin: the scalar loop, then setupRecord() per vertex
 //
 //   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
 //                                         mesh1.5 (1.5-pixel cells: half cover no pixel
@@ -390,6 +394,34 @@ void vertexBenchmark(benchmark::State& state, bool attributes, const Kernels* ke
   label(state, kernels, int64_t(n));
 }
 
+void vertexRecordsBenchmark(benchmark::State& state, const Kernels* kernels) {
+  namespace pl = tessera::pipeline;
+  const std::unique_ptr<VertexSet> s = vertexSet(true);
+  s->draw.texture = 0;  // world position, normal, uv0: 8 varyings
+  const pl::VaryingList list = pl::varyingList(pl::varyingMask(s->frame, s->draw));
+  const size_t n = s->prim.positions.size(), words = simd::kSetupHead + list.count;
+  std::vector<float> records(n * words);
+  std::vector<uint32_t> screen(3 * n);
+  std::vector<pl::ClipVertex> full(kernels ? 0 : n);
+  for (auto _ : state) {
+    if (kernels) {
+      pl::transformToRecords(s->frame, s->draw, 0, n, list, records.data(), screen.data(), *kernels);
+    } else {
+      pl::transformVertices(s->frame, s->draw, 0, n, full.data());
+      for (size_t i = 0; i < n; ++i) {
+        pl::setupRecord(full[i], list, records.data() + i * words);
+        screen[3 * i] = uint32_t(full[i].sx);
+        screen[3 * i + 1] = uint32_t(full[i].sy);
+        screen[3 * i + 2] = full[i].outcode;
+      }
+    }
+    benchmark::DoNotOptimize(records.data());
+    benchmark::DoNotOptimize(screen.data());
+    benchmark::ClobberMemory();
+  }
+  label(state, kernels, int64_t(n));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Registration: every variant on every target this CPU runs, then its twin.
 
@@ -435,6 +467,7 @@ void registerFamily(const std::string& family, const std::string& variant, const
   for (const bool attributes : {true, false})
     registerFamily("vertex", attributes ? "phong" : "bare",
                    [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
+  registerFamily("vertex", "records", vertexRecordsBenchmark);
   return true;
 }();
 

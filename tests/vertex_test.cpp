@@ -2,7 +2,9 @@
 // fast path's call) against the scalar transformVertices (the reference path's), on every
 // Highway target this build compiled and this CPU runs. Every ClipVertex word is compared
 // (memcmp of the whole 140-byte record: clip position, every varying, sx, sy, z, q, outcode),
-// and the records around the range must stay untouched.
+// and the records around the range must stay untouched. So are the kernel's compact outputs
+// (transformToRecords: set-up records of a random list of varyings, screen triples) against
+// setupRecord() of the scalar records.
 //
 //   Targets/Vertex.RunsItsOwnTarget   the table's transform_vertices was compiled for it
 //   Targets/Vertex.MatchesScalar      random draws: cameras (perspective * lookAt as the
@@ -192,8 +194,49 @@ bool sameWord(const ClipVertex& a, const ClipVertex& b, size_t w, NaNs nans) {
   return nans == NaNs::kAny && is_float && std::isnan(fromBits(wa[w])) && std::isnan(fromBits(wb[w]));
 }
 
+// The kernel's set-up records and screen triples (transformToRecords, the fast path's call
+// with Phong shading) against setupRecord() of the scalar records `want` of the same
+// vertices (want[1 .. n]): every word equal, nothing written outside.
+void expectSameRecords(const simd::Kernels& k, const Frame& f, const Draw& d, size_t first, size_t last,
+                       const std::vector<ClipVertex>& want, const pipeline::VaryingList& list,
+                       const std::string& what, NaNs nans) {
+  const size_t n = last - first, words = simd::kSetupHead + list.count;
+  const uint32_t poison = 0xA5A5A5A5u;
+  std::vector<uint32_t> want_rec((n + 2) * words, poison), got_rec = want_rec;
+  std::vector<uint32_t> want_scr(3 * (n + 2), poison), got_scr = want_scr;
+  for (size_t i = 1; i <= n; ++i) {
+    pipeline::setupRecord(want[i], list, reinterpret_cast<float*>(want_rec.data() + i * words));
+    want_scr[3 * i] = uint32_t(want[i].sx);
+    want_scr[3 * i + 1] = uint32_t(want[i].sy);
+    want_scr[3 * i + 2] = want[i].outcode;
+  }
+  pipeline::transformToRecords(f, d, first, last, list, reinterpret_cast<float*>(got_rec.data() + words),
+                               got_scr.data() + 3, k);
+  for (size_t i = 0; i < (n + 2) * words; ++i) {
+    const size_t w = i % words;  // words 0 and 1 are sx, sy; every other one a float
+    const bool nan_ok = nans == NaNs::kAny && w >= 2 && std::isnan(fromBits(want_rec[i])) &&
+                        std::isnan(fromBits(got_rec[i]));
+    ASSERT_TRUE(want_rec[i] == got_rec[i] || nan_ok)
+        << what << ", set-up record " << i / words << " word " << w << " of [" << first << ", " << last
+        << ") + 1 before and after, " << list.count << " varyings: " << std::hex << want_rec[i] << " vs "
+        << got_rec[i];
+  }
+  EXPECT_EQ(want_scr, got_scr) << what << ", screen triples of [" << first << ", " << last << ")";
+}
+
+// A list of up to kMaxSetupSlots of the kernel's varyings (below kGouraudFront), in order.
+pipeline::VaryingList randomList(std::mt19937& rng) {
+  uint32_t mask = 0;
+  for (int bits = int(rng() % (simd::kMaxSetupSlots + 1)); bits > 0;) {
+    const uint32_t bit = 1u << (rng() % simd::kGouraudFront);
+    if (!(mask & bit)) mask |= bit, --bits;
+  }
+  return pipeline::varyingList(mask);
+}
+
 void expectSame(const simd::Kernels& k, const Frame& f, const Draw& d, size_t first, size_t last,
-                const std::string& what, NaNs nans = NaNs::kDefault, uint32_t* seen = nullptr) {
+                const std::string& what, NaNs nans = NaNs::kDefault, uint32_t* seen = nullptr,
+                const pipeline::VaryingList* list = nullptr) {
   const size_t n = last - first;
   std::vector<ClipVertex> want(n + 2, poisoned()), got(n + 2, poisoned());
   pipeline::transformVertices(f, d, first, last, want.data() + 1);
@@ -221,6 +264,7 @@ void expectSame(const simd::Kernels& k, const Frame& f, const Draw& d, size_t fi
              return s;
            }();
   }
+  if (list) expectSameRecords(k, f, d, first, last, want, *list, what, nans);
 }
 
 class Vertex : public PerTarget {};
@@ -263,13 +307,14 @@ void randomDraws(const simd::Kernels& kernels, NaNs nans, uint32_t seed, int tri
     d.has_color = !p.colors.empty();
     const std::string what = "trial " + std::to_string(trial) + " (" + std::to_string(width) + "x" +
                              std::to_string(height) + ", streams " + std::to_string(streams) + ")";
+    const pipeline::VaryingList list = randomList(rng);
     if (count > 1000) {
-      expectSame(kernels, f, d, 0, count, what, nans, &seen);
-      expectSame(kernels, f, d, 3, count - 97, what, nans);
+      expectSame(kernels, f, d, 0, count, what, nans, &seen, &list);
+      expectSame(kernels, f, d, 3, count - 97, what, nans, nullptr, &list);
     } else {
       for (size_t len = 0; len < 68; ++len) {
         const size_t first = rng() % (count - len + 1);
-        expectSame(kernels, f, d, first, first + len, what, nans, &seen);
+        expectSame(kernels, f, d, first, first + len, what, nans, &seen, &list);
       }
     }
     if (::testing::Test::HasFatalFailure()) return;
@@ -309,7 +354,8 @@ TEST_P(Vertex, RoundsTiesToEven) {
     p.positions.push_back({std::nextafter(x, 0.0f), std::nextafter(x, 10.0f), 0.5f});
   }
   d.prim = &p;
-  expectSame(*kernels, f, d, 0, p.positions.size(), "ties");
+  const pipeline::VaryingList list = pipeline::varyingList(0x3fffu & ~0x300u);  // all but uv1
+  expectSame(*kernels, f, d, 0, p.positions.size(), "ties", NaNs::kDefault, nullptr, &list);
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, Vertex, ::testing::ValuesIn(simd::availableTargets()), targetTestName);

@@ -95,13 +95,15 @@ struct TileRect {  // the tiles a record's bounding box overlaps, inclusive
   uint16_t x0, y0, x1, y1;
 };
 
-// What the cull kernel reads of a vertex, copied out of the 140-byte ClipVertex while it is
-// still in cache: a dense mesh's vertices outgrow the caches, and the cull reads every
-// vertex of every triangle, the set-up only the survivors'.
-struct ScreenVertex {
+// What the cull kernel reads of a vertex, kept apart from what set-up reads (written by the
+// vertex kernel, or copied out of the 140-byte ClipVertex while it is still in cache): a
+// dense mesh's vertices outgrow the caches, and the cull reads every vertex of every
+// triangle, the set-up only the survivors'.
+struct ScreenVertex {  // the vertex kernel's screen triple (simd/vertex.h)
   int32_t x, y;
   uint32_t outcode;
 };
+static_assert(sizeof(ScreenVertex) == 12, "three words");
 simd::ScreenVertices screenVertices(const ScreenVertex* v, size_t first_vertex) {
   return {&v->x, &v->y, &v->outcode, 3, uint32_t(first_vertex)};
 }
@@ -129,7 +131,7 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 struct FastArena {
   explicit FastArena(const Allocator* h)
       : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
-        verts(h), screen(h), vertex_base(h), vertex_first(h), vertex_jobs(h), chunks(h), codes(h), slots(h), results(h), views(h), params(h),
+        verts(h), vertex_records(h), screen(h), vertex_base(h), record_base(h), varying_lists(h), vertex_first(h), vertex_jobs(h), chunks(h), codes(h), slots(h), results(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint32_t> busy;         // the tiles with work in the current round
@@ -138,9 +140,12 @@ struct FastArena {
   Scratch<uint32_t> record_draw;
   Scratch<TileRect> rects;
   Scratch<Scratch<uint32_t>> bins;
-  Scratch<ClipVertex> verts;       // the current draw group's vertices
+  Scratch<ClipVertex> verts;       // the current draw group's vertices: full ones, or
+  Scratch<float> vertex_records;   // their set-up records (setupFromRecords)
   Scratch<ScreenVertex> screen;    // and their window positions and outcodes
   Scratch<size_t> vertex_base;     // per draw of the group: where its vertices start in verts
+  Scratch<size_t> record_base;     // and its set-up records in vertex_records
+  Scratch<VaryingList> varying_lists;  // and the varyings those hold
   Scratch<size_t> vertex_first;    // and the index of the first of them (0 but in a window)
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
@@ -157,7 +162,9 @@ struct FastArena {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
                scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
                scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
-               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(vertex_first) +
+               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(vertex_records) + scratchBytes(screen) +
+               scratchBytes(vertex_base) + scratchBytes(record_base) + scratchBytes(varying_lists) +
+               scratchBytes(vertex_first) +
                scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(slots) +
                scratchBytes(results) +
                scratchBytes(views) + scratchBytes(params);
@@ -277,6 +284,7 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   };
 
   const int shift = __builtin_ctz(unsigned(tiles.size));
+  const bool from_records = setupFromRecords(frame);
   // The lowest and highest vertex index of triangles [first, last) of a draw.
   auto indexWindow = [](const Draw& d, size_t first, size_t last, uint32_t* lo, uint32_t* hi) {
     const uint32_t* idx = d.prim->indices.data();
@@ -350,11 +358,36 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         ++group_end;
       } while (group_end < draws.size() && total + draws[group_end].prim->positions.size() <= kVertexBudget);
     }
-    arena.verts.resize(total);
+    // With Phong shading, set-up reads only compact set-up records (a quarter to a third of
+    // a full vertex's 140 bytes: dense meshes are bound by that traffic), and the rare
+    // triangle to be clipped has its vertices transformed again.
     arena.screen.resize(total);
+    arena.record_base.clear();
+    arena.varying_lists.clear();
+    if (from_records) {
+      size_t words = 0;
+      for (size_t k = 0; k < arena.vertex_base.size(); ++k) {
+        const VaryingList list = varyingList(varyingMask(frame, draws[group + k]));
+        const size_t next = k + 1 < arena.vertex_base.size() ? arena.vertex_base[k + 1] : total;
+        arena.record_base.push_back(words);
+        arena.varying_lists.push_back(list);
+        words += (next - arena.vertex_base[k]) * (simd::kSetupHead + list.count);
+      }
+      arena.vertex_records.resize(words);
+    } else {
+      arena.verts.resize(total);
+    }
     forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
       const VertexJob& job = arena.vertex_jobs[i];
-      const size_t at = arena.vertex_base[job.draw - group] + (job.first - arena.vertex_first[job.draw - group]);
+      const size_t k = job.draw - group, skip = job.first - arena.vertex_first[k];
+      const size_t at = arena.vertex_base[k] + skip;
+      if (from_records) {
+        const VaryingList& list = arena.varying_lists[k];
+        float* records = arena.vertex_records.data() + arena.record_base[k] + skip * (simd::kSetupHead + list.count);
+        transformToRecords(frame, draws[job.draw], job.first, job.last, list, records,
+                           reinterpret_cast<uint32_t*>(&arena.screen[at]), kernels);
+        return;
+      }
       transformVertices(frame, draws[job.draw], job.first, job.last, arena.verts.data() + at, &kernels);
       for (size_t v = at; v < at + (job.last - job.first); ++v)
         arena.screen[v] = {arena.verts[v].sx, arena.verts[v].sy, arena.verts[v].outcode};
@@ -401,10 +434,19 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         ChunkResult& r = arena.results[j];
         const Draw& draw = draws[chunk.draw];
         const uint8_t* codes = arena.codes.data() + (c + j - coded_first) * kChunkTriangles;
+        const size_t k = chunk.draw - group;
+        SetupVertices verts;
+        verts.first_vertex = arena.vertex_first[k];
+        if (from_records) {
+          verts.records = arena.vertex_records.data() + arena.record_base[k];
+          verts.stride = simd::kSetupHead + arena.varying_lists[k].count;
+          verts.kernels = &kernels;
+        } else {
+          verts.full = arena.verts.data() + arena.vertex_base[k];
+        }
         // All of the chunk's triangles: its capacity is what they can fill.
-        setupTriangles(frame, draw, arena.verts.data() + arena.vertex_base[chunk.draw - group],
-                       arena.vertex_first[chunk.draw - group], chunk.first, chunk.last,
-                       records.data() + r.base, r.capacity, &r.count, &r.counts, codes);
+        setupTriangles(frame, draw, verts, chunk.first, chunk.last, records.data() + r.base, r.capacity,
+                       &r.count, &r.counts, codes);
         for (size_t i = r.base; i < r.base + r.count; ++i) {
           const simd::TriangleSetup& t = records[i];
           record_draw[i] = chunk.draw;

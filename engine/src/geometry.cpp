@@ -264,24 +264,30 @@ void gouraudLight(const Frame& frame, const Draw& draw, ClipVertex* cv) {
   }
 }
 
+// The vertex kernel's uniforms and input streams of a draw, from vertex `first` on.
+void kernelInputs(const Frame& frame, const Draw& draw, size_t first, simd::VertexUniforms* u,
+                  simd::VertexStreams* in) {
+  const Primitive& p = *draw.prim;
+  std::memcpy(u->world, &draw.world[0][0], sizeof(u->world));
+  std::memcpy(u->view_proj, &frame.view_proj[0][0], sizeof(u->view_proj));
+  std::memcpy(u->normal_matrix, &draw.normal_matrix[0][0], sizeof(u->normal_matrix));
+  u->guard_x = frame.guard_x;
+  u->guard_y = frame.guard_y;
+  u->width = frame.width;
+  u->height = frame.height;
+  auto stream = [first](const auto& v) -> const float* { return v.empty() ? nullptr : &v[first][0]; };
+  in->positions = stream(p.positions);
+  in->normals = stream(p.normals);
+  in->uv0 = stream(p.uv0);
+  in->uv1 = stream(p.uv1);
+  in->colors = draw.has_color ? stream(p.colors) : nullptr;
+}
+
 void transformVerticesFast(const Frame& frame, const Draw& draw, size_t first, size_t last,
                            ClipVertex* out, const simd::Kernels& kernels) {
-  const Primitive& p = *draw.prim;
   simd::VertexUniforms u;
-  std::memcpy(u.world, &draw.world[0][0], sizeof(u.world));
-  std::memcpy(u.view_proj, &frame.view_proj[0][0], sizeof(u.view_proj));
-  std::memcpy(u.normal_matrix, &draw.normal_matrix[0][0], sizeof(u.normal_matrix));
-  u.guard_x = frame.guard_x;
-  u.guard_y = frame.guard_y;
-  u.width = frame.width;
-  u.height = frame.height;
-  auto stream = [first](const auto& v) -> const float* { return v.empty() ? nullptr : &v[first][0]; };
   simd::VertexStreams in;
-  in.positions = stream(p.positions);
-  in.normals = stream(p.normals);
-  in.uv0 = stream(p.uv0);
-  in.uv1 = stream(p.uv1);
-  in.colors = draw.has_color ? stream(p.colors) : nullptr;
+  kernelInputs(frame, draw, first, &u, &in);
   kernels.transform_vertices(u, in, last - first, {reinterpret_cast<float*>(out), simd::kRecordWords});
   if (frame.shading == Shading::kGouraud)
     for (size_t i = 0; i < last - first; ++i) gouraudLight(frame, draw, &out[i]);
@@ -324,6 +330,21 @@ void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_
       }
     }
   }
+}
+
+void transformToRecords(const Frame& frame, const Draw& draw, size_t first, size_t last,
+                        const VaryingList& list, float* records, uint32_t* screen,
+                        const simd::Kernels& kernels) {
+  if (first == last) return;
+  simd::VertexUniforms u;
+  simd::VertexStreams in;
+  kernelInputs(frame, draw, first, &u, &in);
+  simd::VertexRecords out;
+  out.setup = records;
+  out.screen = screen;
+  out.slot_count = list.count;
+  for (uint32_t k = 0; k < list.count; ++k) out.slots[k] = list.slots[k];
+  kernels.transform_vertices(u, in, last - first, out);
 }
 
 void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const tri[3],

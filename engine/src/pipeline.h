@@ -81,6 +81,12 @@ struct ClipVertex {
   ClipVertex() {}  // left uninitialised: vertex arrays are resized every draw
 };
 
+// The varyings whose planes a draw's set-up makes, in slot order (varyingMask's bits).
+struct VaryingList {
+  uint8_t slots[kVaryingCount];
+  uint32_t count = 0;
+};
+
 
 // One (instance, primitive) draw with everything derived from the scene and the options.
 struct Draw {
@@ -133,6 +139,14 @@ void projectVertex(const Frame& frame, ClipVertex* v);
 void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_t last,
                        ClipVertex* out, const simd::Kernels* kernels = nullptr);
 
+// The fast path's vertex stage when set-up reads set-up records (setupFromRecords): of
+// vertices [first, last), the set-up records (setupRecord's bytes, list.count <=
+// simd::kMaxSetupSlots varyings below kGouraudFront) to records[0 ..] and the cull's
+// x, y, outcode triples to screen[0 ..], without full vertices.
+void transformToRecords(const Frame& frame, const Draw& draw, size_t first, size_t last,
+                        const VaryingList& list, float* records, uint32_t* screen,
+                        const simd::Kernels& kernels);
+
 // Flat shading's per-face lighting: D and S at the centroid with the face normal.
 void faceLighting(const Frame& frame, const Draw& draw, const ClipVertex* const tri[3],
                   bool back_facing, float d[3], float s[3]);
@@ -160,13 +174,30 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw);
 // The frame and face-culling rules of a draw, as setupEdges and cull_triangles take them.
 simd::CullParams cullParams(const Frame& frame, const Draw& draw);
 
-// Sets up triangle (a, b, c) (post-clip, w > 0). Returns false when it covers no pixel
-// centre (tested exactly when its box has at most 2x2 centres), is degenerate, or is culled
-// as back-facing.
+VaryingList varyingList(uint32_t mask);
+
+// What set-up reads of a vertex, in the layout of the vertex kernel's set-up records
+// (simd/vertex.h): sx, sy (int32 bits), z, q, then v[list.slots[k]] * q — the products
+// set-up begins with. Writes kSetupHead + list.count words.
+void setupRecord(const ClipVertex& v, const VaryingList& list, float* out);
+
+// Whether a frame's set-up can read set-up records instead of full vertices: Phong shading
+// (flat lighting reads the unclipped vertices' world positions, and Gouraud's varyings
+// are lit after the vertex kernel).
+inline bool setupFromRecords(const Frame& frame) {
+  return frame.shading == Shading::kPhong;
+}
+
+// Sets up the triangle with set-up records (a, b, c) (post-clip, w > 0). Returns false when
+// it covers no pixel centre (tested exactly when its box has at most 2x2 centres), is
+// degenerate, or is culled as back-facing.
 // flat_ds is not filled (see faceLighting). covers_a_centre: the caller knows it covers one
 // (cull_triangles said so), which skips the test.
+bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre = false);
+// The same from full vertices.
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
-                   const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
+                   const ClipVertex& b, const ClipVertex& c, const VaryingList& list,
                    TriangleSetup* out, bool covers_a_centre = false);
 
 // The most setups one input triangle can give (its clipped polygon as a fan).
@@ -189,18 +220,30 @@ inline size_t setupSlots(uint8_t code) {
   return code == simd::kCullDrop ? 0 : code == simd::kCullSetup ? 1 : kMaxSetupsPerTriangle;
 }
 
-// The front end after the vertex stage, for triangles [first, last) of a draw whose
-// vertices (transformed; verts[i] is vertex first_vertex + i, a window holding every vertex
-// these triangles use) are `verts`: clips, sets up and culls each triangle in
-// index order and fills flat lighting. The setups that reach the rasterizer go to out[],
-// in order (a clipped triangle may give several). Stops before a triangle when fewer slots
-// of `capacity` remain than it may use: kMaxSetupsPerTriangle, or with codes setupSlots().
-// Returns the first triangle not done (last when all are); *count receives the setups written.
+// A draw's transformed vertices as set-up reads them: vertex first_vertex + i (a window
+// holding every vertex the triangles use) is full[i], or, without full vertices, the set-up
+// record at records + i * stride (kSetupHead + varyingList().count words; see
+// setupFromRecords). A triangle to be clipped then has its three vertices transformed again
+// with `kernels`, which gives the bytes the full vertices would have held.
+struct SetupVertices {
+  const ClipVertex* full = nullptr;
+  const float* records = nullptr;
+  size_t stride = 0;
+  size_t first_vertex = 0;
+  const simd::Kernels* kernels = nullptr;
+};
+
+// The front end after the vertex stage, for triangles [first, last) of a draw: clips, sets
+// up and culls each triangle in index order and fills flat lighting. The setups that reach
+// the rasterizer go to out[], in order (a clipped triangle may give several). Stops before a
+// triangle when fewer slots of `capacity` remain than it may use: kMaxSetupsPerTriangle, or
+// with codes setupSlots(). Returns the first triangle not done (last when all are); *count
+// receives the setups written.
 // `codes`, when given, are cull_triangles' codes of triangles [first, last): those marked
 // kCullDrop are counted as culled without being looked at again.
-size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
-                      size_t first_vertex, size_t first, size_t last, TriangleSetup* out, size_t capacity,
-                      size_t* count, SetupCounts* counts, const uint8_t* codes = nullptr);
+size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, size_t first,
+                      size_t last, TriangleSetup* out, size_t capacity, size_t* count,
+                      SetupCounts* counts, const uint8_t* codes = nullptr);
 
 // Stage timings: lap() returns the wall-clock milliseconds since the previous lap.
 class Stopwatch {

@@ -58,7 +58,9 @@ void renderReference(ReferenceScratch& scratch, const Scene& scene, const Frame&
     for (size_t t = 0; t < triangle_count; ++t) {  // one triangle at a time, in order
       TriangleSetup setups[kMaxSetupsPerTriangle];
       size_t n = 0;
-      setupTriangles(frame, draw, scratch.verts.data(), 0, t, t + 1, setups, kMaxSetupsPerTriangle, &n, &counts);
+      SetupVertices verts;
+      verts.full = scratch.verts.data();
+      setupTriangles(frame, draw, verts, t, t + 1, setups, kMaxSetupsPerTriangle, &n, &counts);
       for (size_t k = 0; k < n; ++k) rasterize(setups[k], params, fb, depth, options.coverage_count, stats);
     }
     stats->stages.raster_ms += clock.lap();  // setup and raster interleave per triangle

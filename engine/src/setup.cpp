@@ -3,6 +3,7 @@
 // shared with the fast path's batch cull); plane equations.
 // A triangle that covers no pixel centre never reaches the rasterizer.
 #include <algorithm>
+#include <cstring>
 
 #include "pipeline.h"
 
@@ -52,36 +53,66 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
   return m;
 }
 
-bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
-                   const ClipVertex& b, const ClipVertex& c, uint32_t attr_mask,
-                   TriangleSetup* out, bool covers_a_centre) {
-  const int32_t x[3] = {a.sx, b.sx, c.sx}, y[3] = {a.sy, b.sy, c.sy};
+VaryingList varyingList(uint32_t mask) {
+  VaryingList list;
+  for (int k = 0; k < kVaryingCount; ++k)
+    if (mask & (1u << k)) list.slots[list.count++] = uint8_t(k);
+  return list;
+}
+
+void setupRecord(const ClipVertex& v, const VaryingList& list, float* out) {
+  std::memcpy(out, &v.sx, 4);
+  std::memcpy(out + 1, &v.sy, 4);
+  out[2] = v.z;
+  out[3] = v.q;
+  for (uint32_t k = 0; k < list.count; ++k) out[simd::kSetupHead + k] = v.v[list.slots[k]] * v.q;
+}
+
+bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre) {
+  int32_t x[3], y[3];
+  const float* r[3] = {a, b, c};
+  for (int i = 0; i < 3; ++i) {
+    std::memcpy(&x[i], r[i], 4);
+    std::memcpy(&y[i], r[i] + 1, 4);
+  }
   bool swapped;
   if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
   if (!covers_a_centre && simd::missesEveryCentre(*out)) return false;
   TriangleSetup& t = *out;
-  const ClipVertex* v[3] = {&a, swapped ? &c : &b, swapped ? &b : &c};
-  const float q[3] = {v[0]->q, v[1]->q, v[2]->q};
+  const float* v[3] = {a, swapped ? c : b, swapped ? b : c};
   const float scale = 1.0f / 256.0f;
   t.origin_x = float(t.x[0]) * scale;
   t.origin_y = float(t.y[0]) * scale;
   const float dx1 = float(t.x[1] - t.x[0]) * scale, dy1 = float(t.y[1] - t.y[0]) * scale;
   const float dx2 = float(t.x[2] - t.x[0]) * scale, dy2 = float(t.y[2] - t.y[0]) * scale;
   const float inv_area = 65536.0f / float(t.area2);
-  t.z = makePlane(v[0]->z, v[1]->z - v[0]->z, v[2]->z - v[0]->z, dx1, dy1, dx2, dy2, inv_area);
-  t.inv_w = makePlane(q[0], q[1] - q[0], q[2] - q[0], dx1, dy1, dx2, dy2, inv_area);
-  for (int k = 0; k < kVaryingCount; ++k) {
-    if (!(attr_mask & (1u << k))) continue;
-    const float a0 = v[0]->v[k] * q[0], a1 = v[1]->v[k] * q[1], a2 = v[2]->v[k] * q[2];
-    t.attr[k] = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
+  for (int k = 2; k < 4; ++k) {  // z, then q = 1/w
+    const float a0 = v[0][k], a1 = v[1][k], a2 = v[2][k];
+    (k == 2 ? t.z : t.inv_w) = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
+  }
+  for (uint32_t k = 0; k < list.count; ++k) {  // varying / w
+    const size_t w = simd::kSetupHead + k;
+    const float a0 = v[0][w], a1 = v[1][w], a2 = v[2][w];
+    t.attr[list.slots[k]] = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
   }
   return true;
 }
 
-size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* verts,
-                      size_t first_vertex, size_t first, size_t last, TriangleSetup* out, size_t capacity,
-                      size_t* count, SetupCounts* counts, const uint8_t* codes) {
-  const uint32_t mask = varyingMask(frame, draw);
+bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
+                   const ClipVertex& b, const ClipVertex& c, const VaryingList& list,
+                   TriangleSetup* out, bool covers_a_centre) {
+  float r[3][simd::kSetupHead + kVaryingCount];
+  setupRecord(a, list, r[0]);
+  setupRecord(b, list, r[1]);
+  setupRecord(c, list, r[2]);
+  return setupTriangle(frame, draw, r[0], r[1], r[2], list, out, covers_a_centre);
+}
+
+size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, size_t first,
+                      size_t last, TriangleSetup* out, size_t capacity, size_t* count,
+                      SetupCounts* counts, const uint8_t* codes) {
+  const VaryingList list = varyingList(varyingMask(frame, draw));
   const uint32_t* idx = draw.prim->indices.data();
   size_t n = 0;
   size_t t = first;
@@ -94,12 +125,34 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
       ++counts->culled;
       continue;
     }
-    const ClipVertex* tri[3] = {&verts[idx[3 * t] - first_vertex], &verts[idx[3 * t + 1] - first_vertex],
-                                &verts[idx[3 * t + 2] - first_vertex]};
-    ClipVertex poly[kMaxClipVertices];
-    bool clipped = false;
+    const size_t vi[3] = {idx[3 * t] - verts.first_vertex, idx[3 * t + 1] - verts.first_vertex,
+                          idx[3 * t + 2] - verts.first_vertex};
     // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
     const bool inside = code == simd::kCullSetup;
+    if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
+      const float* r = verts.records;
+      const size_t s = verts.stride;
+      if (setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, &out[n], true)) {
+        ++n;
+        ++counts->drawn;
+      } else {
+        ++counts->culled;
+      }
+      continue;
+    }
+    ClipVertex again[3];  // without full vertices, the clipper's are transformed again
+    const ClipVertex* tri[3];
+    for (int k = 0; k < 3; ++k) {
+      if (verts.full) {
+        tri[k] = &verts.full[vi[k]];
+        continue;
+      }
+      const size_t v = vi[k] + verts.first_vertex;
+      transformVertices(frame, draw, v, v + 1, &again[k], verts.kernels);
+      tri[k] = &again[k];
+    }
+    ClipVertex poly[kMaxClipVertices];
+    bool clipped = false;
     const int corners = inside ? 3 : clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
     if (clipped) ++counts->clipped;
     const size_t before = n;
@@ -111,7 +164,7 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const ClipVertex* ve
       const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
       TriangleSetup& setup = out[n];
       // The cull kernel has already tested an unclipped triangle's centres.
-      if (!setupTriangle(frame, draw, a, b, c, mask, &setup, inside)) continue;
+      if (!setupTriangle(frame, draw, a, b, c, list, &setup, inside)) continue;
       if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
         const int side = setup.back_facing ? 1 : 0;
         if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);

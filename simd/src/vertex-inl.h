@@ -2,9 +2,9 @@
 // minus Gouraud lighting, lane by lane in its exact order of operations (vertex.h lists
 // them: glm's mat4 * vec4 and mat3 * vec3, clipOutcode(), projectVertex()).
 //
-// Inputs are interleaved (LoadInterleaved*), and so are the outputs: each vertex's 35-word
-// record is written as nine 4-word quads, transposed from the lanes through a small stack
-// buffer (StoreInterleaved4), the last quad overlapping the one before by one word.
+// Inputs are interleaved (LoadInterleaved*), and so are the outputs: each vertex's record is
+// written as 4-word quads, transposed from the lanes through a small stack buffer
+// (StoreInterleaved4; StoreRecords).
 #if defined(TESSERA_SIMD_VERTEX_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_VERTEX_INL_H_
 #undef TESSERA_SIMD_VERTEX_INL_H_
@@ -79,12 +79,31 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> OutsideBit(D d, hn::Vec<D> distance,
   return hn::IfThenElseZero(hn::RebindMask(du, hn::Lt(distance, hn::Zero(d))), hn::Set(du, bit));
 }
 
+// Lanes j < n of `words` (count of them, count >= 4) as n records of `count` words at out,
+// out + count, ...: transposed through a stack buffer four words at a time (the last quad
+// overlapping the one before when count is not a multiple of 4).
+template <class D>
+HWY_INLINE void StoreRecords(D d, const hn::Vec<D>* words, size_t count, size_t n, float* out,
+                             size_t stride) {
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
+  constexpr size_t kMaxQuads = (kSetupHead + kMaxSetupSlots + 3) / 4;
+  HWY_ALIGN float quads[kMaxQuads][4 * kMax];
+  size_t starts[kMaxQuads];
+  const size_t quad_count = (count + 3) / 4;
+  for (size_t k = 0; k < quad_count; ++k) {
+    const size_t s = starts[k] = HWY_MIN(4 * k, count - 4);
+    hn::StoreInterleaved4(words[s], words[s + 1], words[s + 2], words[s + 3], d, quads[k]);
+  }
+  for (size_t j = 0; j < n; ++j)
+    for (size_t k = 0; k < quad_count; ++k) std::memcpy(out + j * stride + starts[k], quads[k] + 4 * j, 16);
+}
+
 // Up to Lanes(d) vertices: inputs at the given pointers (full vectors readable; normals etc.
-// may be null), `records` of them written to out (stride in floats).
+// may be null), `records` of them written to out's outputs from vertex `at` on.
 template <class D>
 HWY_INLINE void TransformBlock(D d, const VertexUniforms& u, const float* pos, const float* nrm,
                                const float* uv0, const float* uv1, const float* col, size_t records,
-                               float* out, size_t stride) {
+                               const VertexRecords& out, size_t at) {
   using V = hn::Vec<D>;
   const hn::RebindToUnsigned<D> du;
   const V zero = hn::Zero(d);
@@ -131,27 +150,42 @@ HWY_INLINE void TransformBlock(D d, const VertexUniforms& u, const float* pos, c
   V c0 = zero, c1 = zero, c2 = zero, c3 = zero;
   if (col) hn::LoadInterleaved4(d, col, c0, c1, c2, c3);
 
-  // The record's quads of words, lane j's at quads[k][4 j]: 0-3, 4-7, ..., 28-31 and
-  // 31-34 (words 20-27 are zero, written from `none`).
-  constexpr size_t kQuads = 7;
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
-  HWY_ALIGN float quads[kQuads][4 * kMax];
-  hn::StoreInterleaved4(cx, cy, cz, cw, d, quads[0]);
-  hn::StoreInterleaved4(wx, wy, wz, nx, d, quads[1]);
-  hn::StoreInterleaved4(ny, nz, u0x, u0y, d, quads[2]);
-  hn::StoreInterleaved4(u1x, u1y, c0, c1, d, quads[3]);
-  hn::StoreInterleaved4(c2, c3, zero, zero, d, quads[4]);
-  hn::StoreInterleaved4(zero, zero, hn::BitCast(d, sx), hn::BitCast(d, sy), d, quads[5]);
-  hn::StoreInterleaved4(hn::BitCast(d, sy), z, q, hn::BitCast(d, outcode), d, quads[6]);
-  static constexpr float none[8] = {};
-  for (size_t j = 0; j < records; ++j) {
-    float* r = out + j * stride;
-    for (size_t k = 0; k < 5; ++k) std::memcpy(r + 4 * k, quads[k] + 4 * j, 16);
-    std::memcpy(r + 20, none, 32);
-    std::memcpy(r + 28, quads[5] + 4 * j, 16);
-    std::memcpy(r + 31, quads[6] + 4 * j, 16);
+  const V isx = hn::BitCast(d, sx), isy = hn::BitCast(d, sy);
+  if (out.base) {
+    // The full record's quads of words, lane j's at quads[k][4 j]: 0-3, 4-7, ..., 28-31 and
+    // 31-34 (words 20-27 are zero, written from `none`).
+    constexpr size_t kQuads = 7;
+    HWY_ALIGN float quads[kQuads][4 * kMax];
+    hn::StoreInterleaved4(cx, cy, cz, cw, d, quads[0]);
+    hn::StoreInterleaved4(wx, wy, wz, nx, d, quads[1]);
+    hn::StoreInterleaved4(ny, nz, u0x, u0y, d, quads[2]);
+    hn::StoreInterleaved4(u1x, u1y, c0, c1, d, quads[3]);
+    hn::StoreInterleaved4(c2, c3, zero, zero, d, quads[4]);
+    hn::StoreInterleaved4(zero, zero, isx, isy, d, quads[5]);
+    hn::StoreInterleaved4(isy, z, q, hn::BitCast(d, outcode), d, quads[6]);
+    static constexpr float none[8] = {};
+    for (size_t j = 0; j < records; ++j) {
+      float* r = out.base + (at + j) * out.stride;
+      for (size_t k = 0; k < 5; ++k) std::memcpy(r + 4 * k, quads[k] + 4 * j, 16);
+      std::memcpy(r + 20, none, 32);
+      std::memcpy(r + 28, quads[5] + 4 * j, 16);
+      std::memcpy(r + 31, quads[6] + 4 * j, 16);
+    }
+    static_assert(kRecordSy == 31 && kRecordWords == 35, "the quads above tile the record");
   }
-  static_assert(kRecordSy == 31 && kRecordWords == 35, "the quads above tile the record");
+  if (out.setup) {
+    const V varyings[kGouraudFront] = {wx, wy, wz, nx, ny, nz, u0x, u0y, u1x, u1y, c0, c1, c2, c3};
+    V words[kSetupHead + kMaxSetupSlots] = {isx, isy, z, q};
+    for (size_t k = 0; k < out.slot_count; ++k) words[kSetupHead + k] = hn::Mul(varyings[out.slots[k]], q);
+    const size_t count = kSetupHead + out.slot_count;
+    StoreRecords(d, words, count, records, out.setup + at * count, count);
+  }
+  if (out.screen) {
+    HWY_ALIGN uint32_t triples[3 * kMax];
+    hn::StoreInterleaved3(hn::BitCast(du, sx), hn::BitCast(du, sy), outcode, du, triples);
+    std::memcpy(out.screen + 3 * at, triples, records * 12);
+  }
 }
 
 // Kernels::transform_vertices: vertices 0 .. count - 1 of `in` to out's records.
@@ -163,8 +197,7 @@ HWY_NOINLINE void TransformVertices(const VertexUniforms& u, const VertexStreams
   auto at = [](const float* p, size_t n) { return p ? p + n : nullptr; };
   for (; i + lanes <= count; i += lanes)
     TransformBlock(d, u, in.positions + 3 * i, at(in.normals, 3 * i), at(in.uv0, 2 * i),
-                   at(in.uv1, 2 * i), at(in.colors, 4 * i), lanes, out.base + i * out.stride,
-                   out.stride);
+                   at(in.uv1, 2 * i), at(in.colors, 4 * i), lanes, out, i);
   if (i == count) return;
   // The last partial vector: its inputs copied into zero-padded buffers.
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -178,7 +211,7 @@ HWY_NOINLINE void TransformVertices(const VertexUniforms& u, const VertexStreams
   };
   TransformBlock(d, u, copy(pos, in.positions + 3 * i, 3), copy(nrm, at(in.normals, 3 * i), 3),
                  copy(uv0, at(in.uv0, 2 * i), 2), copy(uv1, at(in.uv1, 2 * i), 2),
-                 copy(col, at(in.colors, 4 * i), 4), n, out.base + i * out.stride, out.stride);
+                 copy(col, at(in.colors, 4 * i), 4), n, out, i);
 }
 
 }  // namespace tessera::simd::HWY_NAMESPACE

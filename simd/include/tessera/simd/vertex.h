@@ -64,9 +64,25 @@ enum VertexRecordWord : uint32_t {
   kRecordOutcode,                               // uint32
   kRecordWords,
 };
+//
+// Two more outputs serve the fast path, whose set-up reads only a few words of a vertex: a
+// compact set-up record (written when `setup` is not null), vertex i's at
+// setup + i * (kSetupHead + slot_count) floats,
+//
+//   sx, sy (int32 16.8), z, q, then varying[slots[k]] * q for k < slot_count
+//
+// (the products set-up forms first: engine setup.cpp), and the cull's screen triple
+// (written when `screen` is not null) x = sx, y = sy, outcode at screen + 3 i. `base` may
+// be null when only these are wanted.
+inline constexpr size_t kSetupHead = 4;       // sx, sy, z, q
+inline constexpr size_t kMaxSetupSlots = 12;  // world position, normal, one uv set, colour
 struct VertexRecords {
-  float* base;
-  size_t stride;  // in floats, >= kRecordWords
+  float* base = nullptr;
+  size_t stride = kRecordWords;  // in floats, >= kRecordWords
+  float* setup = nullptr;
+  uint8_t slots[kMaxSetupSlots] = {};  // varyings below kGouraudFront (the kernel's own)
+  uint32_t slot_count = 0;
+  uint32_t* screen = nullptr;
 };
 
 }  // namespace tessera::simd
