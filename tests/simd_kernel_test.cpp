@@ -26,7 +26,8 @@
 //                                         texel centres and borders, +-0, huge, NaN, Inf, LOD
 //                                         on and around every level boundary
 //   Targets/Kernels.Shading*              shade_array == shadeArrayTwin (packed bytes): 1..8
-//                                         point/directional lights, attenuation, zero and NaN
+//                                         point/directional lights (a point light at the eye,
+//                                         bit for bit or but in one coordinate), attenuation, zero and NaN
 //                                         normals, the eye or a light on the surface, sRGB and
 //                                         linear encoding; every entry of the sRGB encode
 //                                         table and its rounding boundaries
@@ -782,6 +783,18 @@ TEST_P(Kernels, ShadingMatchesScalar) {
     lp.lights = lights.data();
     lp.light_count = int32_t(lights.size());
     for (float& e : lp.eye) e = g.in(-8.0f, 8.0f);
+    if (g.chance(0.3f)) {  // a point light at the eye, bit for bit (the default for files)
+      simd::ShadeLight& l = lights[g.below(uint32_t(lights.size()))];
+      l.directional = false;
+      for (int i = 0; i < 3; ++i) l.position[i] = lp.eye[i];
+    } else if (g.chance(0.2f)) {  // at the eye but in one coordinate: a zero's sign, or a step
+      simd::ShadeLight& l = lights[0];
+      l.directional = false;
+      const uint32_t k = g.below(3);
+      if (g.chance(0.5f)) lp.eye[k] = 0.0f;
+      for (int i = 0; i < 3; ++i) l.position[i] = lp.eye[i];
+      l.position[k] = lp.eye[k] == 0.0f ? -0.0f : lp.eye[k] + 1.0f;
+    }
     lp.kd = g.in(0.0f, 1.0f);
     lp.ks = g.in(0.0f, 1.0f);
     lp.shininess = g.pick({1.0f, 2.0f, 7.3f, 32.0f, 128.0f, 300.0f});

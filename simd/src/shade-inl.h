@@ -7,6 +7,7 @@
 #endif
 
 #include <cstddef>
+#include <cstring>
 
 #include <hwy/highway.h>
 
@@ -35,11 +36,17 @@ HWY_INLINE void Normalize3(D d, V v[3]) {
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V n[3], V d_out[3],
                            V s_out[3]) {
+  const V one = hn::Set(d, 1.0f);
+  // The view vector, normalised as Normalize3 does; its squared length and length are kept
+  // for a point light at the eye (the default light for files), whose light vector is then
+  // the same bits: the same subtractions, dot product, square root and division.
   V v[3];
   for (int i = 0; i < 3; ++i) v[i] = hn::Sub(hn::Set(d, lp.eye[i]), p[i]);
-  Normalize3(d, v);
+  const V eye_dist2 = Dot3(v, v);
+  const V eye_dist = hn::Sqrt(eye_dist2);
+  const V eye_inv = hn::IfThenElse(hn::Gt(eye_dist, hn::Zero(d)), hn::Div(one, eye_dist), hn::Zero(d));
+  for (int i = 0; i < 3; ++i) v[i] = hn::Mul(v[i], eye_inv);
   for (int c = 0; c < 3; ++c) d_out[c] = s_out[c] = hn::Zero(d);
-  const V one = hn::Set(d, 1.0f);
   for (int32_t li = 0; li < lp.light_count; ++li) {
     const ShadeLight& light = lp.lights[li];
     V l[3];
@@ -47,11 +54,18 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
     if (light.directional) {
       for (int i = 0; i < 3; ++i) l[i] = hn::Set(d, light.direction[i]);
     } else {
-      for (int i = 0; i < 3; ++i) l[i] = hn::Sub(hn::Set(d, light.position[i]), p[i]);
-      const V dist2 = Dot3(l, l);
-      const V dist = hn::Sqrt(dist2);
-      const V inv = hn::IfThenElse(hn::Gt(dist, hn::Zero(d)), hn::Div(one, dist), hn::Zero(d));
-      for (int i = 0; i < 3; ++i) l[i] = hn::Mul(l[i], inv);
+      V dist2, dist;
+      if (std::memcmp(light.position, lp.eye, sizeof(lp.eye)) == 0) {  // bit for bit
+        for (int i = 0; i < 3; ++i) l[i] = v[i];
+        dist2 = eye_dist2;
+        dist = eye_dist;
+      } else {
+        for (int i = 0; i < 3; ++i) l[i] = hn::Sub(hn::Set(d, light.position[i]), p[i]);
+        dist2 = Dot3(l, l);
+        dist = hn::Sqrt(dist2);
+        const V inv = hn::IfThenElse(hn::Gt(dist, hn::Zero(d)), hn::Div(one, dist), hn::Zero(d));
+        for (int i = 0; i < 3; ++i) l[i] = hn::Mul(l[i], inv);
+      }
       const V att = hn::Add(hn::Add(hn::Set(d, light.attenuation[0]),
                                     hn::Mul(hn::Set(d, light.attenuation[1]), dist)),
                             hn::Mul(hn::Set(d, light.attenuation[2]), dist2));
