@@ -87,7 +87,6 @@ struct VaryingList {
   uint32_t count = 0;
 };
 
-
 // One (instance, primitive) draw with everything derived from the scene and the options.
 struct Draw {
   const Primitive* prim = nullptr;
@@ -174,6 +173,7 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw);
 // The frame and face-culling rules of a draw, as setupEdges and cull_triangles take them.
 simd::CullParams cullParams(const Frame& frame, const Draw& draw);
 
+// The varyings of a varyingMask(), in increasing slot order.
 VaryingList varyingList(uint32_t mask);
 
 // What set-up reads of a vertex, in the layout of the vertex kernel's set-up records
