@@ -79,9 +79,9 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> OutsideBit(D d, hn::Vec<D> distance,
   return hn::IfThenElseZero(hn::RebindMask(du, hn::Lt(distance, hn::Zero(d))), hn::Set(du, bit));
 }
 
-// Lanes j < n of `words` (count of them, count >= 4) as n records of `count` words at out,
-// out + count, ...: transposed through a stack buffer four words at a time (the last quad
-// overlapping the one before when count is not a multiple of 4).
+// Lanes j < n of `words` (count of them, 4 <= count <= kSetupHead + kMaxSetupSlots) as n
+// records of `count` words at out, out + stride, ...: transposed through a stack buffer four
+// words at a time (the last quad overlapping the one before when count is not a multiple of 4).
 template <class D>
 HWY_INLINE void StoreRecords(D d, const hn::Vec<D>* words, size_t count, size_t n, float* out,
                              size_t stride) {
