@@ -87,15 +87,13 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const f
   const float dx1 = float(t.x[1] - t.x[0]) * scale, dy1 = float(t.y[1] - t.y[0]) * scale;
   const float dx2 = float(t.x[2] - t.x[0]) * scale, dy2 = float(t.y[2] - t.y[0]) * scale;
   const float inv_area = 65536.0f / float(t.area2);
-  for (int k = 2; k < 4; ++k) {  // z, then q = 1/w
-    const float a0 = v[0][k], a1 = v[1][k], a2 = v[2][k];
-    (k == 2 ? t.z : t.inv_w) = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
-  }
-  for (uint32_t k = 0; k < list.count; ++k) {  // varying / w
-    const size_t w = simd::kSetupHead + k;
+  auto plane = [&](size_t w) {  // of the records' word w
     const float a0 = v[0][w], a1 = v[1][w], a2 = v[2][w];
-    t.attr[list.slots[k]] = makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
-  }
+    return makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
+  };
+  t.z = plane(2);
+  t.inv_w = plane(3);
+  for (uint32_t k = 0; k < list.count; ++k) t.attr[list.slots[k]] = plane(simd::kSetupHead + k);  // varying / w
   return true;
 }
 
