@@ -334,7 +334,7 @@ void cullBenchmark(benchmark::State& state, int32_t cell, const Kernels* kernels
   std::vector<uint8_t> codes(set.triangles());
   for (auto _ : state) {
     if (kernels) {
-      kernels->cull_triangles(set.indices.data(), set.triangles(), set.v, set.p, codes.data());
+      kernels->cull_triangles(set.indices.data(), set.triangles(), set.v, set.p, codes.data(), nullptr);
     } else {
       for (size_t t = 0; t < set.triangles(); ++t) {
         const uint32_t* tri = &set.indices[3 * t];

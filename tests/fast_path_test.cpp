@@ -868,12 +868,12 @@ TEST(Coverage, CountsMatchReference) {
 
 
 // ---------------------------------------------------------------------------------------------
-// The parallel front end: chunks of triangles set up in parallel into slots of a round, and
-// draws grouped for the vertex stage. Its edge cases are exercised on purpose here.
+// The parallel front end: chunks of triangles culled and sorted to screen regions in
+// parallel, regions set up and drawn in parallel, and draws grouped for the vertex stage.
+// Its edge cases are exercised on purpose here.
 
-// Triangles that all cross the near plane: each clips to a quad, i.e. two setups, so every
-// chunk of the front end needs more record slots than it has and has to stop early and be
-// resumed in the next round.
+// Triangles that all cross the near plane: each clips to a quad, i.e. two setups, so the
+// cull clips each once for its regions, and each region sets it up again.
 Scene nearPlaneScene(int triangles, uint32_t seed) {
   Rng rng(seed);
   Scene s;
@@ -917,7 +917,7 @@ TEST(FrontEnd, HeavilyClippedChunksEqualReference) {
     const Output ref = renderReference(scene, cam, o, Target{160, 90});
     ASSERT_TRUE(ref.status.ok()) << ref.status.error;
     // The premise: every triangle is clipped, ~1.6 setups each; each reserves
-    // kMaxSetupsPerTriangle slots, so rounds are cut by clipped triangles' reservations.
+    // kMaxSetupsPerTriangle of a region's slots.
     EXPECT_EQ(ref.stats.triangles_clipped, 3000u);
     EXPECT_GT(ref.stats.triangles_drawn, 4200u);
     for (int threads : {1, 2, 3}) {
@@ -934,6 +934,64 @@ TEST(FrontEnd, HeavilyClippedChunksEqualReference) {
     }
   }
   EXPECT_EQ(checker.checks(), 9);
+}
+
+// Regions (fast_renderer.cpp: 128 pixels, 4096 record slots a worker): one region gets more
+// triangles than its slots hold, so it draws its tiles several times within a batch, and
+// others straddle region borders, so they are set up in each region they overlap. All lie at
+// one depth, overlapping, so any change of order between or within those draws shows (the
+// first triangle at a pixel wins the depth test), and counting a triangle once per region
+// would show in the stats.
+TEST(FrontEnd, RegionsKeepSubmissionOrder) {
+  Rng rng(31);
+  Scene scene;
+  Mesh mesh;
+  Primitive p;
+  auto triangle = [&](float x, float y, float size) {
+    for (int k = 0; k < 3; ++k) {
+      p.indices.push_back(uint32_t(p.positions.size()));
+      p.positions.push_back(glm::vec3(x + rng.range(-size, size), y + rng.range(-size, size), 0.0f));
+      p.colors.push_back(glm::vec4(rng.vec3(0.0f, 1.0f), 1.0f));
+    }
+  };
+  for (int i = 0; i < 14000; ++i) triangle(rng.range(4.0f, 120.0f), rng.range(4.0f, 120.0f), 4.0f);
+  for (int i = 0; i < 3000; ++i) {  // across the borders at x = 128 and y = 128 (and 256)
+    const bool vertical = rng.chance(0.5f);
+    const float along = rng.range(0.0f, vertical ? 180.0f : 320.0f);
+    const float across = (rng.chance(0.8f) ? 128.0f : 256.0f) + rng.range(-6.0f, 6.0f);
+    triangle(vertical ? across : along, vertical ? along : across, rng.chance(0.1f) ? 60.0f : 6.0f);
+  }
+  p.normals.assign(p.positions.size(), glm::vec3(0.0f, 0.0f, 1.0f));
+  mesh.primitives.push_back(std::move(p));
+  scene.meshes.push_back(std::move(mesh));
+  Instance inst;
+  inst.mesh = 0;
+  scene.instances.push_back(inst);
+  Light l;
+  l.position = glm::vec3(160.0f, 90.0f, 100.0f);
+  scene.lights.push_back(l);
+  Camera cam;  // world x, y = pixel coordinates, row 0 at the top
+  cam.use_matrices = true;
+  cam.projection = glm::ortho(0.0f, 320.0f, 180.0f, 0.0f, -1.0f, 1.0f);
+  const std::vector<Isa> isas = availableIsas();
+  Checker checker;
+  for (Shading shading : kShadings) {
+    RenderOptions o;
+    o.shading = shading;
+    o.cull = CullMode::kNone;
+    const Output ref = renderReference(scene, cam, o, Target{320, 180});
+    ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+    EXPECT_GT(ref.stats.triangles_drawn, 15000u);  // the premise: region (0, 0) alone gets ~14000
+    for (int tile : {8, 64, 256})
+      for (int threads : {1, 2, 3}) {
+        o.tile_size = tile;
+        o.threads = threads;
+        o.isa = isas[size_t(tile + threads) % isas.size()];
+        checker.check(ref, scene, cam, o, std::string("regions, ") + shadingName(shading) + ", tile " +
+                                              std::to_string(tile) + ", threads " + std::to_string(threads));
+      }
+  }
+  EXPECT_EQ(checker.checks(), 27);
 }
 
 // More vertices than the vertex stage transforms ahead (2^18): the draws are split into

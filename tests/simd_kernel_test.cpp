@@ -418,11 +418,24 @@ TEST_P(Kernels, CullMatchesScalar) {
     const simd::ScreenVertices v{words.data() + 1, words.data() + 3,
                                  reinterpret_cast<const uint32_t*>(words.data() + 4), kStride};
     std::vector<uint8_t> got(count + 1, 0xEE);
-    kernels->cull_triangles(indices.data(), count, v, p, got.data());
+    // Every other configuration with boxes: codes must not depend on whether they are asked for.
+    const bool with_boxes = config % 2 == 0;
+    std::vector<simd::CullBox> boxes(count + 1, simd::CullBox{0xEEEE, 0xEEEE, 0xEEEE, 0xEEEE});
+    kernels->cull_triangles(indices.data(), count, v, p, got.data(), with_boxes ? boxes.data() : nullptr);
     EXPECT_EQ(got[count], 0xEE) << "wrote past the last code";
+    EXPECT_EQ(boxes[count].min_x, 0xEEEE) << "wrote past the last box";
     for (size_t t = 0; t < count; ++t) {
       const uint32_t* tri = &indices[3 * t];
-      const simd::CullCode want = simd::cullTriangle(v, tri[0], tri[1], tri[2], p);
+      simd::CullBox want_box{};
+      const simd::CullCode want = simd::cullTriangle(v, tri[0], tri[1], tri[2], p, &want_box);
+      if (with_boxes && want == simd::kCullSetup) {
+        const simd::CullBox& b = boxes[t];
+        ASSERT_TRUE(b.min_x == want_box.min_x && b.min_y == want_box.min_y && b.max_x == want_box.max_x &&
+                    b.max_y == want_box.max_y)
+            << "triangle " << t << ": box " << b.min_x << "," << b.min_y << " .. " << b.max_x << "," << b.max_y
+            << ", want " << want_box.min_x << "," << want_box.min_y << " .. " << want_box.max_x << ","
+            << want_box.max_y;
+      }
       ASSERT_EQ(int(got[t]), int(want))
           << "triangle " << t << " of " << count << ": (" << v.x[tri[0] * kStride] << ", " << v.y[tri[0] * kStride]
           << ") (" << v.x[tri[1] * kStride] << ", " << v.y[tri[1] * kStride] << ") (" << v.x[tri[2] * kStride] << ", "

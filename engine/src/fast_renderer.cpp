@@ -3,13 +3,16 @@
 // depth memory, then resolved to the framebuffer once. Bins keep submission order, so the
 // result equals the reference byte for byte whatever the thread count.
 //
-// Front end, in rounds: a group of draws has its vertices transformed (in parallel over
-// blocks of vertices), then its triangles are cut into chunks that are clipped and set up in
-// parallel, each into its own stretch of the round's record slots. Binning then walks the
-// chunks in order, so every bin lists triangles in submission order without locks. A chunk
-// reserves the slots its triangles can fill, known exactly from the vector cull that runs
-// ahead of set-up (one per triangle it keeps, more for one to be clipped). Each round's tiles
-// are then rasterized in parallel, each tile by one worker at a time.
+// Front end: a group of draws has its vertices transformed (in parallel over blocks of
+// vertices); then its triangles, cut into chunks, are culled in parallel by the vector cull
+// in batches of chunks, and each chunk sorts the triangles it keeps to the screen regions
+// (squares of whole tiles) their boxes overlap. Then the regions run in parallel, each on
+// one worker: it sets up its triangles, chunk after chunk in submission order, into that
+// worker's record slots, bins them to its own tiles, and draws those tiles from the records
+// whenever the slots are full, and at the end of the batch. So a record is written and read
+// by one core, bins need no locks, and every tile draws in submission order. A triangle
+// across a region border is set up again in each region (the same bytes), and counted in
+// the first; one to be clipped is clipped once by the cull's worker for its box.
 //
 // Opaque triangles are shaded deferred: the visibility kernel records, per pixel, the last
 // triangle that passed the depth test, and the resolve kernel shades each such pixel once
@@ -18,17 +21,19 @@
 // vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
 // after the pending opaque pixels of the tile have been resolved.
 //
-// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), a round of
-// triangle records and their bins, and the transformed vertices of at most kVertexBudget
-// vertices, or of one larger draw; a draw above kWindowVertices is drawn in windows of its
-// vertices (only a draw whose chunks each reach across more than that needs more). All of it lives in the FastArena of the render context
-// and is reused from frame to frame: steady rendering allocates nothing. A tile is cleared
-// when its first triangle arrives; tiles no triangle touches are resolved straight from the
-// clear values.
+// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), the codes,
+// boxes and region lists of a batch of chunks, kRegionSlots records per worker, and the
+// transformed vertices of at most kVertexBudget vertices, or of one larger draw; a draw
+// above kWindowVertices is drawn in windows of its vertices (only a draw whose chunks each
+// reach across more than that needs more). All of it lives in the FastArena of the render
+// context and is reused from frame to frame: steady rendering allocates nothing. A tile is
+// cleared when its first triangle arrives; tiles no triangle touches are resolved straight
+// from the clear values.
 #include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -52,16 +57,16 @@
 namespace tessera::pipeline {
 namespace {
 
-// Record slots per round. Every round resolves each tile it touches once, so fewer rounds
-// are cheaper, but their records should still be in cache when rasterized: on one thread
-// 2^14 beat 2^12 by 16 % on the bunny and tied on grid 1000 and sphere 512; with workers,
-// each parallel phase waits for its slowest worker (2^15 beat 2^14 by 5-6 % on 2 threads
-// for sphere 512 and grid 1000; 2^16 tied).
-constexpr size_t kRoundSlots = 1 << 14;
-constexpr size_t kParallelRoundSlots = 1 << 15;
-constexpr size_t kChunkTriangles = 512;   // set up by one worker
-static_assert(kChunkTriangles * kMaxSetupsPerTriangle <= kRoundSlots, "a round takes any one chunk");
+constexpr size_t kChunkTriangles = 512;   // culled and sorted to regions by one worker
 constexpr size_t kCullBatchChunks = 1024; // culled ahead of set-up (512 KiB of codes)
+// Set-up and tiles go by screen region: a worker sets up the triangles that overlap a region
+// into its own record slots and draws the region's tiles from them, so records never cross
+// cores (the two cores here are ~250 ns apart: a record written by one and read by the other
+// cost more than setting it up). A triangle across a region border is set up in each.
+// Regions of 128 and 256 pixels tied on the dense scenes; the smaller balance two workers
+// better over the few regions an object covers.
+constexpr int kRegionPixels = 128;
+constexpr size_t kRegionSlots = 1 << 12;  // a worker's record slots (1.8 MiB; 2^11 and 2^13 tied)
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
@@ -87,12 +92,20 @@ struct Chunk {  // triangles [first, last) of draws[draw]
   uint32_t draw;
   size_t first, last;
 };
-struct ChunkResult {  // a chunk's stretch of record slots in this round, and what it did
-  size_t base, capacity, count;
-  SetupCounts counts;
+struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they overlap
+  explicit ChunkRegions(const Allocator* h) : start(h), entries(h) {}
+  Scratch<uint32_t> start;    // region r's entries are [start[r], start[r + 1])
+  Scratch<uint32_t> entries;  // triangle (index in the chunk) | kOwner
+  SetupCounts counts;         // the triangles the cull dropped
+  uint16_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // the regions with entries lie in this rectangle (x0 > x1: none)
 };
-struct TileRect {  // the tiles a record's bounding box overlaps, inclusive
-  uint16_t x0, y0, x1, y1;
+// Marks the entry of a triangle in the first region it overlaps, which counts it in the stats.
+constexpr uint32_t kOwner = 1u << 31;
+constexpr uint16_t kNoRegion = 0xFFFF;  // a triangle to be clipped that gives nothing
+struct RegionRecords {  // a worker's record slots, and the draw of each
+  explicit RegionRecords(const Allocator* h) : records(h), draw(h) {}
+  Scratch<simd::TriangleSetup> records;
+  Scratch<uint32_t> draw;
 };
 
 // What the cull kernel reads of a vertex, kept apart from what set-up reads (written by the
@@ -130,16 +143,20 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 
 struct FastArena {
   explicit FastArena(const Allocator* h)
-      : tiles(h), busy(h), tile_shaded(h), records(h), record_draw(h), rects(h), bins(h),
-        verts(h), vertex_records(h), screen(h), vertex_base(h), record_base(h), varying_lists(h), vertex_first(h), vertex_jobs(h), chunks(h), codes(h), slots(h), results(h), views(h), params(h),
+      : tiles(h), tile_shaded(h), bins(h), regions(h), region_counts(h), busy(h), region_used(h), slots(h), free_slots(h),
+        verts(h), vertex_records(h), screen(h), vertex_base(h), record_base(h), varying_lists(h), vertex_first(h),
+        vertex_jobs(h), chunks(h), codes(h), boxes(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
-  Scratch<uint32_t> busy;         // the tiles with work in the current round
   Scratch<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after the frame)
-  Scratch<simd::TriangleSetup> records;  // the round's slots
-  Scratch<uint32_t> record_draw;
-  Scratch<TileRect> rects;
   Scratch<Scratch<uint32_t>> bins;
+  Scratch<ChunkRegions> regions;   // per chunk of the cull batch
+  Scratch<SetupCounts> region_counts;
+  Scratch<uint32_t> busy;          // the regions with triangles in the cull batch
+  Scratch<uint8_t> region_used;
+  Scratch<RegionRecords> slots;    // one per worker, lent out under slots_lock
+  Scratch<uint32_t> free_slots;
+  std::mutex slots_lock;
   Scratch<ClipVertex> verts;       // the current draw group's vertices: full ones, or
   Scratch<float> vertex_records;   // their set-up records (setupFromRecords)
   Scratch<ScreenVertex> screen;    // and their window positions and outcodes
@@ -150,8 +167,7 @@ struct FastArena {
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
   Scratch<uint8_t> codes;          // cull codes of a batch of chunks, kChunkTriangles per chunk
-  Scratch<size_t> slots;           // and the record slots each chunk can fill
-  Scratch<ChunkResult> results;
+  Scratch<simd::CullBox> boxes;    // and the pixel boxes of the kept ones
   Scratch<simd::TextureView> views;
   Scratch<simd::DrawParams> params;
   std::unique_ptr<tbb::task_arena> workers;
@@ -160,15 +176,15 @@ struct FastArena {
 
   size_t bytes() const {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
-               scratchBytes(tiles.touched) + scratchBytes(busy) + scratchBytes(tile_shaded) +
-               scratchBytes(records) + scratchBytes(record_draw) + scratchBytes(rects) +
-               scratchBytes(bins) + scratchBytes(verts) + scratchBytes(vertex_records) + scratchBytes(screen) +
-               scratchBytes(vertex_base) + scratchBytes(record_base) + scratchBytes(varying_lists) +
-               scratchBytes(vertex_first) +
-               scratchBytes(vertex_jobs) + scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(slots) +
-               scratchBytes(results) +
-               scratchBytes(views) + scratchBytes(params);
+               scratchBytes(tiles.touched) + scratchBytes(tile_shaded) + scratchBytes(bins) +
+               scratchBytes(regions) + scratchBytes(region_counts) + scratchBytes(busy) + scratchBytes(region_used) + scratchBytes(slots) +
+               scratchBytes(free_slots) + scratchBytes(verts) + scratchBytes(vertex_records) +
+               scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(record_base) +
+               scratchBytes(varying_lists) + scratchBytes(vertex_first) + scratchBytes(vertex_jobs) +
+               scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(boxes) + scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
+    for (const ChunkRegions& r : regions) n += scratchBytes(r.start) + scratchBytes(r.entries);
+    for (const RegionRecords& r : slots) n += scratchBytes(r.records) + scratchBytes(r.draw);
     return n;
   }
 };
@@ -238,21 +254,28 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
 #endif
   };
 
-  Scratch<simd::TriangleSetup>& records = arena.records;
-  Scratch<uint32_t>& record_draw = arena.record_draw;
-  Scratch<TileRect>& rects = arena.rects;
   Scratch<Scratch<uint32_t>>& bins = arena.bins;
-  const size_t round_slots = threads == 1 ? kRoundSlots : kParallelRoundSlots;
-  if (records.size() < round_slots) {
-    records.resize(round_slots);
-    record_draw.resize(round_slots);
-    rects.resize(round_slots);
-  }
   if (bins.size() < tile_count) bins.resize(tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
   for (auto& bin : bins) bin.clear();
+  // Regions: squares of whole tiles, kRegionPixels a side (one tile when tiles are larger).
+  const int region_tiles = std::max(1, kRegionPixels / tiles.size);
+  const int region_columns = (tiles.columns + region_tiles - 1) / region_tiles;
+  const int region_rows = (tiles.rows + region_tiles - 1) / region_tiles;
+  const size_t region_count = size_t(region_columns) * region_rows;
+  const int region_shift = __builtin_ctz(unsigned(region_tiles * tiles.size));  // pixel -> region
+  arena.region_counts.resize(region_count);
+  // No more region tasks run at once than there are threads, each with its slots.
+  if (arena.slots.size() < size_t(threads)) arena.slots.resize(threads, RegionRecords(arena.hooks));
+  arena.free_slots.clear();
+  for (int i = 0; i < threads; ++i) {
+    arena.slots[i].records.resize(kRegionSlots);
+    arena.slots[i].draw.resize(kRegionSlots);
+    arena.free_slots.push_back(uint32_t(i));
+  }
   stats->stages.prepare_ms += clock.lap();
 
-  auto drawTile = [&](size_t tile) {
+  // Draws the tile's bin, whose entries index records[] and draw_of[].
+  auto drawTile = [&](size_t tile, const simd::TriangleSetup* records, const uint32_t* draw_of) {
     const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
     if (!tiles.touched[tile]) {
       std::fill_n(target.color, tiles.tileElements(), kClearColor);
@@ -262,25 +285,18 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
     bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
     for (uint32_t r : bins[tile]) {
-      const simd::DrawParams& p = params[record_draw[r]];
+      const simd::DrawParams& p = params[draw_of[r]];
       if (p.alpha_mode == simd::AlphaMode::kOpaque) {
         kernels.visibility_triangle(records[r], r, target);
         pending = true;
         continue;
       }
-      if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
+      if (pending) kernels.resolve_tile(records, draw_of, params.data(), target);
       pending = false;
       kernels.raster_triangle(records[r], p, target);
     }
-    if (pending) kernels.resolve_tile(records.data(), record_draw.data(), params.data(), target);
+    if (pending) kernels.resolve_tile(records, draw_of, params.data(), target);
     bins[tile].clear();
-  };
-  // A round that touches few tiles (small triangles, spatially coherent) is cheaper serial.
-  auto rasterRound = [&]() {
-    arena.busy.clear();
-    for (size_t tile = 0; tile < tile_count; ++tile)
-      if (!bins[tile].empty()) arena.busy.push_back(uint32_t(tile));
-    forEach(arena.busy.size(), size_t(2 * threads), [&](size_t i) { drawTile(arena.busy[i]); });
   };
 
   const int shift = __builtin_ctz(unsigned(tiles.size));
@@ -394,79 +410,206 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     });
     stats->stages.geometry_ms += clock.lap();
 
-    // The cull runs ahead of set-up, over batches of chunks: with each triangle's code known,
-    // a round reserves exactly the slots its chunks can fill (setupSlots), so on a dense mesh,
-    // where most triangles are dropped, a round holds several times more triangles than a
-    // guess of slots per triangle would allow, and no chunk ever runs out of room.
-    size_t coded_first = 0, coded_end = 0;  // chunks [coded_first, coded_end) have codes
-    for (size_t c = 0; c < arena.chunks.size();) {
-      if (c == coded_end) {
-        coded_first = c;
-        coded_end = std::min(arena.chunks.size(), c + kCullBatchChunks);
-        arena.codes.resize((coded_end - coded_first) * kChunkTriangles);
-        arena.slots.resize(coded_end - coded_first);
-        forEach(coded_end - coded_first, 2, [&](size_t j) {
+    // Batches of chunks: culled and sorted to regions, then run region by region (see the
+    // top of the file).
+    // Where set-up finds the vertices of a chunk's draw, and the varyings they hold.
+    auto chunkVertices = [&](const Chunk& chunk, SetupVertices* verts, VaryingList* list) {
+      const size_t g = chunk.draw - group;
+      verts->first_vertex = arena.vertex_first[g];
+      if (from_records) {
+        verts->records = arena.vertex_records.data() + arena.record_base[g];
+        verts->stride = simd::kSetupHead + arena.varying_lists[g].count;
+        verts->kernels = &kernels;
+        *list = arena.varying_lists[g];
+      } else {
+        verts->full = arena.verts.data() + arena.vertex_base[g];
+        *list = varyingList(varyingMask(frame, draws[chunk.draw]));
+      }
+    };
+    for (size_t coded_first = 0; coded_first < arena.chunks.size(); coded_first += kCullBatchChunks) {
+      const size_t batch = std::min(arena.chunks.size() - coded_first, kCullBatchChunks);
+      arena.codes.resize(batch * kChunkTriangles);
+      arena.boxes.resize(batch * kChunkTriangles);
+      if (arena.regions.size() < batch) arena.regions.resize(batch, ChunkRegions(arena.hooks));
+      // Culls chunk j of the batch and sorts the triangles it keeps to their regions.
+      auto sortToRegions = [&](size_t j) {
+        const Chunk& chunk = arena.chunks[coded_first + j];
+        const Draw& draw = draws[chunk.draw];
+        const size_t base = arena.vertex_base[chunk.draw - group];
+        const ScreenVertex* screen = arena.screen.data() + base;
+        const size_t first_vertex = arena.vertex_first[chunk.draw - group];
+        uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
+        const size_t n = chunk.last - chunk.first;
+        const uint32_t* idx = draw.prim->indices.data() + 3 * chunk.first;
+        simd::CullBox* boxes = arena.boxes.data() + j * kChunkTriangles;
+        kernels.cull_triangles(idx, n, screenVertices(screen, first_vertex), cullParams(frame, draw), codes, boxes);
+        // Each kept triangle's rectangle of regions, from its pixel box (a counting sort: the
+        // regions' counts, then their entries).
+        ChunkRegions& cr = arena.regions[j];
+        cr.counts = {};  // of the triangles dropped here; the rest count where they are set up
+        cr.start.assign(region_count + 1, 0);
+        // The kept triangles first, without a branch: a dense mesh keeps a random quarter.
+        uint16_t kept[kChunkTriangles], rect[kChunkTriangles][4];
+        size_t m = 0;
+        for (size_t i = 0; i < n; ++i) {
+          kept[m] = uint16_t(i);
+          m += codes[i] != simd::kCullDrop;
+        }
+        cr.counts.in = cr.counts.culled = n - m;
+        uint32_t* count = cr.start.data();
+        for (size_t k = 0; k < m; ++k) {
+          const size_t i = kept[k];
+          uint16_t* q = rect[k];
+          if (codes[i] == simd::kCullClip) {
+            // Clipped here once for the box of what it gives (the regions set it up again
+            // themselves); when it gives nothing, it is counted here and goes no further.
+            simd::TriangleSetup made[kMaxSetupsPerTriangle];
+            SetupCounts once;
+            SetupVertices verts;
+            VaryingList list;
+            chunkVertices(chunk, &verts, &list);
+            const size_t setups = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i], made, &once);
+            if (setups == 0) {
+              cr.counts.in += once.in;
+              cr.counts.culled += once.culled;
+              cr.counts.clipped += once.clipped;
+              q[0] = kNoRegion;
+              continue;
+            }
+            int x0 = made[0].min_x, y0 = made[0].min_y, x1 = made[0].max_x, y1 = made[0].max_y;
+            for (size_t u = 1; u < setups; ++u) {
+              x0 = std::min(x0, int(made[u].min_x)), y0 = std::min(y0, int(made[u].min_y));
+              x1 = std::max(x1, int(made[u].max_x)), y1 = std::max(y1, int(made[u].max_y));
+            }
+            q[0] = uint16_t(x0 >> region_shift);
+            q[1] = uint16_t(y0 >> region_shift);
+            q[2] = uint16_t(x1 >> region_shift);
+            q[3] = uint16_t(y1 >> region_shift);
+          } else {
+            const simd::CullBox& box = boxes[i];
+            q[0] = uint16_t(box.min_x >> region_shift);
+            q[1] = uint16_t(box.min_y >> region_shift);
+            q[2] = uint16_t(box.max_x >> region_shift);
+            q[3] = uint16_t(box.max_y >> region_shift);
+            if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) {  // one region: most triangles of a dense mesh
+              ++count[size_t(q[1]) * region_columns + q[0]];
+              continue;
+            }
+          }
+          for (int ry = q[1]; ry <= q[3]; ++ry)
+            for (int rx = q[0]; rx <= q[2]; ++rx) ++count[size_t(ry) * region_columns + rx];
+        }
+        cr.x0 = cr.y0 = kNoRegion;
+        cr.x1 = cr.y1 = 0;
+        for (size_t k = 0; k < m; ++k) {
+          const uint16_t* q = rect[k];
+          if (q[0] == kNoRegion) continue;
+          cr.x0 = std::min(cr.x0, q[0]), cr.y0 = std::min(cr.y0, q[1]);
+          cr.x1 = std::max(cr.x1, q[2]), cr.y1 = std::max(cr.y1, q[3]);
+        }
+        for (size_t r = 1; r < region_count; ++r) cr.start[r] += cr.start[r - 1];
+        cr.start[region_count] = cr.start[region_count - 1];
+        cr.entries.resize(cr.start[region_count]);
+        uint32_t* entries = cr.entries.data();
+        for (size_t k = m; k-- > 0;) {  // backwards, so that start[r] ends at region r's first
+          const uint32_t i = kept[k];
+          const uint16_t* q = rect[k];
+          if (q[0] == kNoRegion) continue;
+          const size_t owner = size_t(q[1]) * region_columns + q[0];
+          entries[--count[owner]] = uint32_t(i) | kOwner;
+          if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) continue;
+          for (int ry = q[1]; ry <= q[3]; ++ry)
+            for (int rx = q[0]; rx <= q[2]; ++rx)
+              if (rx != q[0] || ry != q[1]) entries[--count[size_t(ry) * region_columns + rx]] = uint32_t(i);
+        }
+      };
+      forEach(batch, 2, sortToRegions);
+      arena.busy.clear();
+      arena.region_used.assign(region_count, 0);
+      for (size_t j = 0; j < batch; ++j) {
+        const ChunkRegions& cr = arena.regions[j];
+        for (int ry = cr.y0; ry <= cr.y1; ++ry)
+          for (int rx = cr.x0; rx <= cr.x1; ++rx) {
+            const size_t r = size_t(ry) * region_columns + rx;
+            arena.region_used[r] |= cr.start[r] != cr.start[r + 1];
+          }
+      }
+      for (size_t r = 0; r < region_count; ++r)
+        if (arena.region_used[r]) arena.busy.push_back(uint32_t(r));
+      for (size_t j = 0; j < batch; ++j) arena.regions[j].counts.addTo(stats);
+      stats->stages.setup_ms += clock.lap();
+
+      // Sets up busy region k's triangles and draws its tiles, on one worker.
+      std::atomic<int64_t> region_ns{0}, tile_ns{0};
+      auto runRegion = [&](size_t k) {
+        const auto begin = std::chrono::steady_clock::now();
+        int64_t drawing_ns = 0;
+        const size_t r = arena.busy[k];
+        RegionRecords* slots;
+        {  // one set of slots per thread: no more regions run at once
+          std::lock_guard<std::mutex> lock(arena.slots_lock);
+          slots = &arena.slots[arena.free_slots.back()];
+          arena.free_slots.pop_back();
+        }
+        const int rx = int(r % region_columns), ry = int(r / region_columns);
+        const int tx0 = rx * region_tiles, ty0 = ry * region_tiles;
+        const int tx1 = std::min(tx0 + region_tiles, tiles.columns) - 1;
+        const int ty1 = std::min(ty0 + region_tiles, tiles.rows) - 1;
+        size_t used = 0;
+        auto flush = [&] {
+          const auto start = std::chrono::steady_clock::now();
+          for (int ty = ty0; ty <= ty1; ++ty)
+            for (int tx = tx0; tx <= tx1; ++tx) {
+              const size_t tile = size_t(ty) * tiles.columns + tx;
+              if (!bins[tile].empty()) drawTile(tile, slots->records.data(), slots->draw.data());
+            }
+          used = 0;
+          drawing_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count();
+        };
+        SetupCounts& counts = arena.region_counts[r];
+        counts = {};
+        SetupCounts elsewhere;  // a triangle's counts go to its first region only
+        for (size_t j = 0; j < batch; ++j) {
+          const ChunkRegions& cr = arena.regions[j];
+          if (rx < cr.x0 || rx > cr.x1 || ry < cr.y0 || ry > cr.y1 || cr.start[r] == cr.start[r + 1]) continue;
           const Chunk& chunk = arena.chunks[coded_first + j];
           const Draw& draw = draws[chunk.draw];
-          const size_t base = arena.vertex_base[chunk.draw - group];
-          const simd::ScreenVertices screen =
-              screenVertices(arena.screen.data() + base, arena.vertex_first[chunk.draw - group]);
-          uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
-          const size_t n = chunk.last - chunk.first;
-          kernels.cull_triangles(draw.prim->indices.data() + 3 * chunk.first, n, screen, cullParams(frame, draw),
-                                 codes);
-          size_t slots = 0;
-          for (size_t i = 0; i < n; ++i) slots += setupSlots(codes[i]);
-          arena.slots[j] = slots;
-        });
-      }
-      // This round's chunks, as many as their slots allow (at least one: see kRoundSlots).
-      arena.results.clear();
-      size_t slots = 0;
-      for (size_t k = c; k < coded_end; ++k) {
-        const size_t capacity = arena.slots[k - coded_first];
-        if (slots + capacity > round_slots) break;
-        arena.results.push_back({slots, capacity, 0, {}});
-        slots += capacity;
-      }
-      forEach(arena.results.size(), 2, [&](size_t j) {
-        const Chunk& chunk = arena.chunks[c + j];
-        ChunkResult& r = arena.results[j];
-        const Draw& draw = draws[chunk.draw];
-        const uint8_t* codes = arena.codes.data() + (c + j - coded_first) * kChunkTriangles;
-        const size_t k = chunk.draw - group;
-        SetupVertices verts;
-        verts.first_vertex = arena.vertex_first[k];
-        if (from_records) {
-          verts.records = arena.vertex_records.data() + arena.record_base[k];
-          verts.stride = simd::kSetupHead + arena.varying_lists[k].count;
-          verts.kernels = &kernels;
-        } else {
-          verts.full = arena.verts.data() + arena.vertex_base[k];
+          SetupVertices verts;
+          VaryingList list;
+          chunkVertices(chunk, &verts, &list);
+          const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
+          for (uint32_t q = cr.start[r]; q < cr.start[r + 1]; ++q) {
+            const uint32_t entry = cr.entries[q], i = entry & ~kOwner;
+            if (used + setupSlots(codes[i]) > kRegionSlots) flush();
+            const size_t made = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i],
+                                              &slots->records[used], entry & kOwner ? &counts : &elsewhere);
+            for (size_t m = used; m < used + made; ++m) {
+              const simd::TriangleSetup& t = slots->records[m];
+              slots->draw[m] = chunk.draw;
+              const int x0 = std::max(tx0, t.min_x >> shift), y0 = std::max(ty0, t.min_y >> shift);
+              const int x1 = std::min(tx1, t.max_x >> shift), y1 = std::min(ty1, t.max_y >> shift);
+              for (int ty = y0; ty <= y1; ++ty)
+                for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(m));
+            }
+            used += made;
+          }
         }
-        // All of the chunk's triangles: its capacity is what they can fill.
-        setupTriangles(frame, draw, verts, chunk.first, chunk.last, records.data() + r.base, r.capacity,
-                       &r.count, &r.counts, codes);
-        for (size_t i = r.base; i < r.base + r.count; ++i) {
-          const simd::TriangleSetup& t = records[i];
-          record_draw[i] = chunk.draw;
-          rects[i] = {uint16_t(t.min_x >> shift), uint16_t(t.min_y >> shift),
-                      uint16_t(t.max_x >> shift), uint16_t(t.max_y >> shift)};
+        flush();
+        {
+          std::lock_guard<std::mutex> lock(arena.slots_lock);
+          arena.free_slots.push_back(uint32_t(slots - arena.slots.data()));
         }
-      });
-      // Binning in chunk order = submission order.
-      for (const ChunkResult& r : arena.results) {
-        r.counts.addTo(stats);
-        for (size_t i = r.base; i < r.base + r.count; ++i)
-          for (int ty = rects[i].y0; ty <= rects[i].y1; ++ty)
-            for (int tx = rects[i].x0; tx <= rects[i].x1; ++tx)
-              bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(i));
-      }
-      const size_t next = c + arena.results.size();
-      stats->stages.setup_ms += clock.lap();
-      rasterRound();
-      stats->stages.raster_ms += clock.lap();
-      c = next;
+        const int64_t total =
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - begin).count();
+        region_ns.fetch_add(total - drawing_ns, std::memory_order_relaxed);
+        tile_ns.fetch_add(drawing_ns, std::memory_order_relaxed);
+      };
+      forEach(arena.busy.size(), 2, runRegion);
+      for (size_t r : arena.busy) arena.region_counts[r].addTo(stats);
+      // The region phase's wall time, split between set-up and tiles as its workers spent it.
+      const double ms = clock.lap(), su = double(region_ns), ti = double(tile_ns);
+      stats->stages.setup_ms += su + ti > 0 ? ms * su / (su + ti) : 0.0;
+      stats->stages.raster_ms += su + ti > 0 ? ms * ti / (su + ti) : 0.0;
     }
     group = group_end;
   }

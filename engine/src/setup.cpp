@@ -107,75 +107,77 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
   return setupTriangle(frame, draw, r[0], r[1], r[2], list, out, covers_a_centre);
 }
 
+size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
+                     size_t t, uint8_t code, TriangleSetup* out, SetupCounts* counts) {
+  ++counts->in;
+  if (code == simd::kCullDrop) {
+    ++counts->culled;
+    return 0;
+  }
+  const uint32_t* idx = draw.prim->indices.data();
+  const size_t vi[3] = {idx[3 * t] - verts.first_vertex, idx[3 * t + 1] - verts.first_vertex,
+                        idx[3 * t + 2] - verts.first_vertex};
+  // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
+  const bool inside = code == simd::kCullSetup;
+  if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
+    const float* r = verts.records;
+    const size_t s = verts.stride;
+    const bool drawn = setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, out, true);
+    ++(drawn ? counts->drawn : counts->culled);
+    return drawn ? 1 : 0;
+  }
+  ClipVertex again[3];  // without full vertices, the clipper's are transformed again
+  const ClipVertex* tri[3];
+  for (int k = 0; k < 3; ++k) {
+    if (verts.full) {
+      tri[k] = &verts.full[vi[k]];
+      continue;
+    }
+    const size_t v = vi[k] + verts.first_vertex;
+    transformVertices(frame, draw, v, v + 1, &again[k], verts.kernels);
+    tri[k] = &again[k];
+  }
+  ClipVertex poly[kMaxClipVertices];
+  bool clipped = false;
+  const int corners = inside ? 3 : clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
+  if (clipped) ++counts->clipped;
+  size_t n = 0;
+  float flat[2][6];  // flat lighting (D, S) of this face, front and back side
+  bool flat_done[2] = {false, false};
+  for (int k = 1; k + 1 < corners; ++k) {  // the clipped polygon as a fan
+    const ClipVertex& a = clipped ? poly[0] : *tri[0];
+    const ClipVertex& b = clipped ? poly[k] : *tri[1];
+    const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
+    TriangleSetup& setup = out[n];
+    // The cull kernel has already tested an unclipped triangle's centres.
+    if (!setupTriangle(frame, draw, a, b, c, list, &setup, inside)) continue;
+    if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
+      const int side = setup.back_facing ? 1 : 0;
+      if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
+      flat_done[side] = true;
+      for (int i = 0; i < 3; ++i) {
+        setup.flat_d[i] = flat[side][i];
+        setup.flat_s[i] = flat[side][3 + i];
+      }
+    }
+    ++n;
+  }
+  counts->drawn += n;
+  if (n == 0) ++counts->culled;
+  return n;
+}
+
 size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, size_t first,
                       size_t last, TriangleSetup* out, size_t capacity, size_t* count,
                       SetupCounts* counts, const uint8_t* codes) {
   const VaryingList list = varyingList(varyingMask(frame, draw));
-  const uint32_t* idx = draw.prim->indices.data();
   size_t n = 0;
   size_t t = first;
   for (; t < last; ++t) {
     // Without codes, every triangle is one the clipper decides.
     const uint8_t code = codes ? codes[t - first] : uint8_t(simd::kCullClip);
     if (n + setupSlots(code) > capacity) break;
-    ++counts->in;
-    if (code == simd::kCullDrop) {
-      ++counts->culled;
-      continue;
-    }
-    const size_t vi[3] = {idx[3 * t] - verts.first_vertex, idx[3 * t + 1] - verts.first_vertex,
-                          idx[3 * t + 2] - verts.first_vertex};
-    // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
-    const bool inside = code == simd::kCullSetup;
-    if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
-      const float* r = verts.records;
-      const size_t s = verts.stride;
-      if (setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, &out[n], true)) {
-        ++n;
-        ++counts->drawn;
-      } else {
-        ++counts->culled;
-      }
-      continue;
-    }
-    ClipVertex again[3];  // without full vertices, the clipper's are transformed again
-    const ClipVertex* tri[3];
-    for (int k = 0; k < 3; ++k) {
-      if (verts.full) {
-        tri[k] = &verts.full[vi[k]];
-        continue;
-      }
-      const size_t v = vi[k] + verts.first_vertex;
-      transformVertices(frame, draw, v, v + 1, &again[k], verts.kernels);
-      tri[k] = &again[k];
-    }
-    ClipVertex poly[kMaxClipVertices];
-    bool clipped = false;
-    const int corners = inside ? 3 : clipTriangle(frame, *tri[0], *tri[1], *tri[2], poly, &clipped);
-    if (clipped) ++counts->clipped;
-    const size_t before = n;
-    float flat[2][6];  // flat lighting (D, S) of this face, front and back side
-    bool flat_done[2] = {false, false};
-    for (int k = 1; k + 1 < corners; ++k) {  // the clipped polygon as a fan
-      const ClipVertex& a = clipped ? poly[0] : *tri[0];
-      const ClipVertex& b = clipped ? poly[k] : *tri[1];
-      const ClipVertex& c = clipped ? poly[k + 1] : *tri[2];
-      TriangleSetup& setup = out[n];
-      // The cull kernel has already tested an unclipped triangle's centres.
-      if (!setupTriangle(frame, draw, a, b, c, list, &setup, inside)) continue;
-      if (frame.shading == Shading::kFlat) {  // once per face, from the unclipped triangle
-        const int side = setup.back_facing ? 1 : 0;
-        if (!flat_done[side]) faceLighting(frame, draw, tri, side, flat[side], flat[side] + 3);
-        flat_done[side] = true;
-        for (int i = 0; i < 3; ++i) {
-          setup.flat_d[i] = flat[side][i];
-          setup.flat_s[i] = flat[side][3 + i];
-        }
-      }
-      ++n;
-    }
-    counts->drawn += n - before;
-    if (n == before) ++counts->culled;
+    n += setupTriangle(frame, draw, verts, list, t, code, out + n, counts);
   }
   *count = n;
   return t;

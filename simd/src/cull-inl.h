@@ -21,9 +21,10 @@ namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
-// where some vertex is outside a clip plane.
+// where some vertex is outside a clip plane. box[] receives the pixel boxes (min_x, min_y,
+// max_x, max_y), meaningful in kept lanes.
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p) {
+HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
   const V area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])),
                          hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
@@ -48,6 +49,7 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
   const V max_x = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
   const V max_y = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
   keep = hn::And(keep, hn::And(hn::Le(min_x, max_x), hn::Le(min_y, max_y)));
+  box[0] = min_x, box[1] = min_y, box[2] = max_x, box[3] = max_y;
 
   const auto small = hn::And(hn::Le(hn::Sub(max_x, min_x), one), hn::Le(hn::Sub(max_y, min_y), one));
   if (!hn::AllFalse(d, hn::And(keep, small))) {
@@ -83,7 +85,7 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
 }
 
 void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& v,
-                   const CullParams& p, uint8_t* codes) {
+                   const CullParams& p, uint8_t* codes, CullBox* boxes) {
   const hn::ScalableTag<double> d;
   using V = hn::Vec<decltype(d)>;
   const size_t lanes = hn::Lanes(d);
@@ -91,7 +93,7 @@ void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& 
   // fields are strided, where hardware gathers are no faster and need 64-bit indices.
   constexpr size_t kBlock = 64;
   static_assert(kBlock % HWY_LANES(double) == 0, "whole vectors per block");
-  HWY_ALIGN double x[3][kBlock], y[3][kBlock], clip[kBlock], out[kBlock];
+  HWY_ALIGN double x[3][kBlock], y[3][kBlock], clip[kBlock], out[kBlock], box[4][kBlock];
   for (size_t base = 0; base < count; base += kBlock) {
     const size_t n = count - base < kBlock ? count - base : kBlock;
     const uint32_t* tri = indices + 3 * base;
@@ -113,9 +115,17 @@ void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& 
     for (size_t i = 0; i < padded; i += lanes) {
       const V vx[3] = {hn::Load(d, x[0] + i), hn::Load(d, x[1] + i), hn::Load(d, x[2] + i)};
       const V vy[3] = {hn::Load(d, y[0] + i), hn::Load(d, y[1] + i), hn::Load(d, y[2] + i)};
-      hn::Store(CullCodes(d, vx, vy, hn::Load(d, clip + i), p), d, out + i);
+      V b[4];
+      hn::Store(CullCodes(d, vx, vy, hn::Load(d, clip + i), p, b), d, out + i);
+      for (int k = 0; k < 4; ++k) hn::Store(b[k], d, box[k] + i);
     }
     for (size_t i = 0; i < n; ++i) codes[base + i] = uint8_t(out[i]);
+    if (!boxes) continue;
+    // Every lane, without a branch: kept lanes hold pixel indices in the frame, the others
+    // integers below 2^24 in magnitude, whose low 16 bits go unused.
+    auto u16 = [](double b) { return uint16_t(int32_t(b)); };
+    for (size_t i = 0; i < n; ++i)
+      boxes[base + i] = {u16(box[0][i]), u16(box[1][i]), u16(box[2][i]), u16(box[3][i])};
   }
 }
 

@@ -33,9 +33,10 @@ struct Kernels {
   void (*transform_vertices)(const VertexUniforms& u, const VertexStreams& in, size_t count,
                              const VertexRecords& out);
   // The screen-space cull ahead of set-up (setup.h): codes[i] = cullTriangle() of triangle
-  // i, whose vertex indices are indices[3 i .. 3 i + 2].
+  // i, whose vertex indices are indices[3 i .. 3 i + 2]; with `boxes`, boxes[i] = its box
+  // when kept (kCullSetup), anything else otherwise.
   void (*cull_triangles)(const uint32_t* indices, size_t count, const ScreenVertices& v,
-                         const CullParams& p, uint8_t* codes);
+                         const CullParams& p, uint8_t* codes, CullBox* boxes);
   // Array forms of the kernel families, for tests and benchmarks against their scalar twins
   // (contracts and twins in arrays.h). Each runs the code the tile kernels above run; the
   // coverage family's array form is visibility_triangle itself.

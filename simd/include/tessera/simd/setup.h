@@ -33,6 +33,11 @@ struct ScreenVertices {
   uint32_t first = 0;
 };
 
+// The pixel bounding box of a kept triangle, clipped to the frame (setupEdges' min_x ..).
+struct CullBox {
+  uint16_t min_x, min_y, max_x, max_y;
+};
+
 struct CullParams {
   int32_t width, height;  // the frame, in pixels
   bool cull_back;         // drop back faces
@@ -90,9 +95,10 @@ inline bool missesEveryCentre(const TriangleSetup& t) {
   return !covers;
 }
 
-// The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles.
+// The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles;
+// *box, when given, receives a kCullSetup triangle's pixel box.
 inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, uint32_t c,
-                             const CullParams& p) {
+                             const CullParams& p, CullBox* box = nullptr) {
   const size_t s = v.stride, ia = size_t(a - v.first) * s, ib = size_t(b - v.first) * s,
                ic = size_t(c - v.first) * s;
   if ((v.outcode[ia] | v.outcode[ib] | v.outcode[ic]) != 0) return kCullClip;
@@ -100,7 +106,9 @@ inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, ui
   const int32_t y[3] = {v.y[ia], v.y[ib], v.y[ic]};
   TriangleSetup t;
   bool swapped;
-  return setupEdges(x, y, p, &t, &swapped) && !missesEveryCentre(t) ? kCullSetup : kCullDrop;
+  if (!setupEdges(x, y, p, &t, &swapped) || missesEveryCentre(t)) return kCullDrop;
+  if (box) *box = {uint16_t(t.min_x), uint16_t(t.min_y), uint16_t(t.max_x), uint16_t(t.max_y)};
+  return kCullSetup;
 }
 
 }  // namespace tessera::simd
