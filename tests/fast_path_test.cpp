@@ -874,10 +874,23 @@ TEST(Coverage, CountsMatchReference) {
 
 // Triangles that all cross the near plane: each clips to a quad, i.e. two setups, so the
 // cull clips each once for its regions, and each region sets it up again.
-Scene nearPlaneScene(int triangles, uint32_t seed) {
-  Rng rng(seed);
+// A scene of the one primitive p, drawn once, lit by a point light at `light`.
+Scene primitiveScene(Primitive p, glm::vec3 light) {
   Scene s;
   Mesh mesh;
+  mesh.primitives.push_back(std::move(p));
+  s.meshes.push_back(std::move(mesh));
+  Instance inst;
+  inst.mesh = 0;
+  s.instances.push_back(inst);
+  Light l;
+  l.position = light;
+  s.lights.push_back(l);
+  return s;
+}
+
+Scene nearPlaneScene(int triangles, uint32_t seed) {
+  Rng rng(seed);
   Primitive p;
   for (int i = 0; i < triangles; ++i) {
     const glm::vec3 behind(rng.range(-1.0f, 1.0f), rng.range(-1.0f, 1.0f), rng.range(0.2f, 2.0f));
@@ -889,15 +902,7 @@ Scene nearPlaneScene(int triangles, uint32_t seed) {
     }
   }
   generateNormals(p, 60.0f);
-  mesh.primitives.push_back(std::move(p));
-  s.meshes.push_back(std::move(mesh));
-  Instance inst;
-  inst.mesh = 0;
-  s.instances.push_back(inst);
-  Light l;
-  l.position = glm::vec3(0.5f, 1.0f, 0.0f);
-  s.lights.push_back(l);
-  return s;
+  return primitiveScene(std::move(p), glm::vec3(0.5f, 1.0f, 0.0f));
 }
 
 TEST(FrontEnd, HeavilyClippedChunksEqualReference) {
@@ -944,8 +949,6 @@ TEST(FrontEnd, HeavilyClippedChunksEqualReference) {
 // would show in the stats.
 TEST(FrontEnd, RegionsKeepSubmissionOrder) {
   Rng rng(31);
-  Scene scene;
-  Mesh mesh;
   Primitive p;
   auto triangle = [&](float x, float y, float size) {
     for (int k = 0; k < 3; ++k) {
@@ -962,14 +965,7 @@ TEST(FrontEnd, RegionsKeepSubmissionOrder) {
     triangle(vertical ? across : along, vertical ? along : across, rng.chance(0.1f) ? 60.0f : 6.0f);
   }
   p.normals.assign(p.positions.size(), glm::vec3(0.0f, 0.0f, 1.0f));
-  mesh.primitives.push_back(std::move(p));
-  scene.meshes.push_back(std::move(mesh));
-  Instance inst;
-  inst.mesh = 0;
-  scene.instances.push_back(inst);
-  Light l;
-  l.position = glm::vec3(160.0f, 90.0f, 100.0f);
-  scene.lights.push_back(l);
+  const Scene scene = primitiveScene(std::move(p), glm::vec3(160.0f, 90.0f, 100.0f));
   Camera cam;  // world x, y = pixel coordinates, row 0 at the top
   cam.use_matrices = true;
   cam.projection = glm::ortho(0.0f, 320.0f, 180.0f, 0.0f, -1.0f, 1.0f);

@@ -372,7 +372,7 @@ TEST_P(Kernels, CullMatchesScalar) {
   ASSERT_NE(kernels->cull_triangles, nullptr);
   Gen g(24680);
   constexpr size_t kStride = 5;  // words per vertex: the fields are strided, as in ClipVertex
-  int codes_seen[3] = {}, tiny_kept = 0, tiny_dropped = 0;
+  int codes_seen[3] = {}, tiny_kept = 0, tiny_dropped = 0, outside_one_plane = 0;
   for (int config = 0; config < 60; ++config) {
     simd::CullParams p{};
     p.width = g.range(1, 2000);
@@ -391,6 +391,8 @@ TEST_P(Kernels, CullMatchesScalar) {
     for (size_t t = 0; t < count; ++t) {
       const int kind = int(g.below(5));
       tiny[t] = kind <= 1;
+      // Sometimes the three share an outside plane (the clipper drops those whole).
+      const int32_t shared = g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0;
       // A corner: mostly in or near the frame, on a pixel centre or within a few 1/256 of one.
       int32_t cx = g.range(-3 * 256, (p.width + 3) * 256), cy = g.range(-3 * 256, (p.height + 3) * 256);
       if (g.chance(0.5f)) cx = (cx & ~255) + 128 + g.range(-2, 2), cy = (cy & ~255) + 128 + g.range(-2, 2);
@@ -411,7 +413,7 @@ TEST_P(Kernels, CullMatchesScalar) {
         const uint32_t v = order[3 * t + k];
         words[v * kStride + 1] = x;
         words[v * kStride + 3] = y;
-        words[v * kStride + 4] = g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0;  // outcode
+        words[v * kStride + 4] = shared | (g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0);  // outcode
         indices[3 * t + k] = v;
       }
     }
@@ -442,11 +444,13 @@ TEST_P(Kernels, CullMatchesScalar) {
           << v.y[tri[2] * kStride] << ") in 16.8, frame " << p.width << "x" << p.height << ", cull_back "
           << p.cull_back << ", mirrored " << p.mirrored;
       ++codes_seen[want];
+      outside_one_plane += (v.outcode[tri[0] * kStride] & v.outcode[tri[1] * kStride] & v.outcode[tri[2] * kStride]) != 0;
       if (tiny[t] && want == simd::kCullSetup) ++tiny_kept;
       if (tiny[t] && want == simd::kCullDrop) ++tiny_dropped;
     }
   }
   for (int c = 0; c < 3; ++c) EXPECT_GT(codes_seen[c], 100) << "code " << c << " rarely generated";
+  EXPECT_GT(outside_one_plane, 100);
   EXPECT_GT(tiny_kept, 100);
   EXPECT_GT(tiny_dropped, 100);
 }

@@ -15,13 +15,14 @@
 #include <hwy/highway.h>
 
 #include "tessera/simd/setup.h"
+#include "tessera/simd/vertex.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
-// where some vertex is outside a clip plane. box[] receives the pixel boxes (min_x, min_y,
+// where some vertex is outside a clip plane (2 where clipping gives nothing). box[] receives the pixel boxes (min_x, min_y,
 // max_x, max_y), meaningful in kept lanes.
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
@@ -81,7 +82,8 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
     keep = hn::And(keep, hn::Or(hn::Not(small), covers));
   }
   const V code = hn::IfThenElseZero(keep, hn::Set(d, double(kCullSetup)));
-  return hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, double(kCullClip)), code);
+  return hn::IfThenElse(hn::Eq(clip, hn::Set(d, 2.0)), zero,
+                        hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, double(kCullClip)), code));
 }
 
 void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& v,
@@ -98,14 +100,16 @@ void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& 
     const size_t n = count - base < kBlock ? count - base : kBlock;
     const uint32_t* tri = indices + 3 * base;
     for (size_t i = 0; i < n; ++i) {
-      uint32_t outcode = 0;
+      uint32_t any = 0, all = ~0u;
       for (int k = 0; k < 3; ++k) {
         const size_t at = size_t(tri[3 * i + k] - v.first) * v.stride;
         x[k][i] = double(v.x[at]);
         y[k][i] = double(v.y[at]);
-        outcode |= v.outcode[at];
+        any |= v.outcode[at];
+        all &= v.outcode[at];
       }
-      clip[i] = outcode ? 1.0 : 0.0;
+      // 2: the clipper would give nothing (a non-finite vertex, or all three outside one plane).
+      clip[i] = (all | (any & kOutcodeNonFinite)) ? 2.0 : any ? 1.0 : 0.0;
     }
     const size_t padded = (n + lanes - 1) / lanes * lanes;
     for (size_t i = n; i < padded; ++i) {  // degenerate: dropped, and not stored anyway

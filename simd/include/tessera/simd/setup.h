@@ -11,12 +11,15 @@
 #include <cstdint>
 
 #include "tessera/simd/raster.h"
+#include "tessera/simd/vertex.h"
 
 namespace tessera::simd {
 
 // How a triangle leaves the screen-space cull.
 enum CullCode : uint8_t {
-  kCullDrop = 0,   // covers no pixel centre of the frame, degenerate, or culled back face
+  kCullDrop = 0,   // covers no pixel centre of the frame, degenerate, culled back face, or
+                   // what the clipper drops whole: all vertices outside one plane, or one
+                   // vertex not finite
   kCullSetup = 1,  // inside the clip volume and visible: set it up
   kCullClip = 2,   // some vertex is outside a clip plane: the scalar clipper decides
 };
@@ -101,7 +104,9 @@ inline CullCode cullTriangle(const ScreenVertices& v, uint32_t a, uint32_t b, ui
                              const CullParams& p, CullBox* box = nullptr) {
   const size_t s = v.stride, ia = size_t(a - v.first) * s, ib = size_t(b - v.first) * s,
                ic = size_t(c - v.first) * s;
-  if ((v.outcode[ia] | v.outcode[ib] | v.outcode[ic]) != 0) return kCullClip;
+  const uint32_t any = v.outcode[ia] | v.outcode[ib] | v.outcode[ic];
+  if ((v.outcode[ia] & v.outcode[ib] & v.outcode[ic]) != 0 || (any & kOutcodeNonFinite)) return kCullDrop;
+  if (any != 0) return kCullClip;
   const int32_t x[3] = {v.x[ia], v.x[ib], v.x[ic]};
   const int32_t y[3] = {v.y[ia], v.y[ib], v.y[ic]};
   TriangleSetup t;
