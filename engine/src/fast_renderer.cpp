@@ -94,7 +94,8 @@ struct Chunk {  // triangles [first, last) of draws[draw]
 };
 struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they overlap
   explicit ChunkRegions(const Allocator* h) : start(h), entries(h) {}
-  Scratch<uint32_t> start;    // region r's entries are [start[r], start[r + 1])
+  Scratch<uint32_t> start;    // region k of the rectangle below (row by row) has entries
+                              // [start[k], start[k + 1])
   Scratch<uint32_t> entries;  // triangle (index in the chunk) | kOwner
   SetupCounts counts;         // the triangles the cull dropped
   uint16_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // the regions with entries lie in this rectangle (x0 > x1: none)
@@ -447,7 +448,6 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         // regions' counts, then their entries).
         ChunkRegions& cr = arena.regions[j];
         cr.counts = {};  // of the triangles dropped here; the rest count where they are set up
-        cr.start.assign(region_count + 1, 0);
         // The kept triangles first, without a branch: a dense mesh keeps a random quarter.
         uint16_t kept[kChunkTriangles], rect[kChunkTriangles][4];
         size_t m = 0;
@@ -456,7 +456,6 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           m += codes[i] != simd::kCullDrop;
         }
         cr.counts.in = cr.counts.culled = n - m;
-        uint32_t* count = cr.start.data();
         for (size_t k = 0; k < m; ++k) {
           const size_t i = kept[k];
           uint16_t* q = rect[k];
@@ -491,14 +490,10 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             q[1] = uint16_t(box.min_y >> region_shift);
             q[2] = uint16_t(box.max_x >> region_shift);
             q[3] = uint16_t(box.max_y >> region_shift);
-            if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) {  // one region: most triangles of a dense mesh
-              ++count[size_t(q[1]) * region_columns + q[0]];
-              continue;
-            }
           }
-          for (int ry = q[1]; ry <= q[3]; ++ry)
-            for (int rx = q[0]; rx <= q[2]; ++rx) ++count[size_t(ry) * region_columns + rx];
         }
+        // The counts and entries are kept for the chunk's own rectangle of regions only: a
+        // run of a mesh covers few of them, however many the frame has.
         cr.x0 = cr.y0 = kNoRegion;
         cr.x1 = cr.y1 = 0;
         for (size_t k = 0; k < m; ++k) {
@@ -507,20 +502,34 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           cr.x0 = std::min(cr.x0, q[0]), cr.y0 = std::min(cr.y0, q[1]);
           cr.x1 = std::max(cr.x1, q[2]), cr.y1 = std::max(cr.y1, q[3]);
         }
-        for (size_t r = 1; r < region_count; ++r) cr.start[r] += cr.start[r - 1];
-        cr.start[region_count] = cr.start[region_count - 1];
-        cr.entries.resize(cr.start[region_count]);
+        const size_t width = cr.x0 <= cr.x1 ? size_t(cr.x1 - cr.x0 + 1) : 0;
+        const size_t local = width ? width * size_t(cr.y1 - cr.y0 + 1) : 0;
+        cr.start.assign(local + 1, 0);
+        uint32_t* count = cr.start.data();
+        auto at = [&](int rx, int ry) { return size_t(ry - cr.y0) * width + size_t(rx - cr.x0); };
+        for (size_t k = 0; k < m; ++k) {
+          const uint16_t* q = rect[k];
+          if (q[0] == kNoRegion) continue;
+          if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) {  // one region: most triangles of a dense mesh
+            ++count[at(q[0], q[1])];
+            continue;
+          }
+          for (int ry = q[1]; ry <= q[3]; ++ry)
+            for (int rx = q[0]; rx <= q[2]; ++rx) ++count[at(rx, ry)];
+        }
+        for (size_t r = 1; r < local; ++r) count[r] += count[r - 1];
+        if (local) count[local] = count[local - 1];
+        cr.entries.resize(count[local]);
         uint32_t* entries = cr.entries.data();
-        for (size_t k = m; k-- > 0;) {  // backwards, so that start[r] ends at region r's first
+        for (size_t k = m; k-- > 0;) {  // backwards, so that start[k] ends at region k's first
           const uint32_t i = kept[k];
           const uint16_t* q = rect[k];
           if (q[0] == kNoRegion) continue;
-          const size_t owner = size_t(q[1]) * region_columns + q[0];
-          entries[--count[owner]] = uint32_t(i) | kOwner;
+          entries[--count[at(q[0], q[1])]] = uint32_t(i) | kOwner;
           if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) continue;
           for (int ry = q[1]; ry <= q[3]; ++ry)
             for (int rx = q[0]; rx <= q[2]; ++rx)
-              if (rx != q[0] || ry != q[1]) entries[--count[size_t(ry) * region_columns + rx]] = uint32_t(i);
+              if (rx != q[0] || ry != q[1]) entries[--count[at(rx, ry)]] = uint32_t(i);
         }
       };
       forEach(batch, 2, sortToRegions);
@@ -528,11 +537,10 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       arena.region_used.assign(region_count, 0);
       for (size_t j = 0; j < batch; ++j) {
         const ChunkRegions& cr = arena.regions[j];
+        size_t k = 0;
         for (int ry = cr.y0; ry <= cr.y1; ++ry)
-          for (int rx = cr.x0; rx <= cr.x1; ++rx) {
-            const size_t r = size_t(ry) * region_columns + rx;
-            arena.region_used[r] |= cr.start[r] != cr.start[r + 1];
-          }
+          for (int rx = cr.x0; rx <= cr.x1; ++rx, ++k)
+            arena.region_used[size_t(ry) * region_columns + rx] |= cr.start[k] != cr.start[k + 1];
       }
       for (size_t r = 0; r < region_count; ++r)
         if (arena.region_used[r]) arena.busy.push_back(uint32_t(r));
@@ -571,14 +579,17 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         SetupCounts elsewhere;  // a triangle's counts go to its first region only
         for (size_t j = 0; j < batch; ++j) {
           const ChunkRegions& cr = arena.regions[j];
-          if (rx < cr.x0 || rx > cr.x1 || ry < cr.y0 || ry > cr.y1 || cr.start[r] == cr.start[r + 1]) continue;
+          if (rx < cr.x0 || rx > cr.x1 || ry < cr.y0 || ry > cr.y1) continue;
+          const size_t local = size_t(ry - cr.y0) * (cr.x1 - cr.x0 + 1) + size_t(rx - cr.x0);
+          const uint32_t first = cr.start[local], end = cr.start[local + 1];
+          if (first == end) continue;
           const Chunk& chunk = arena.chunks[coded_first + j];
           const Draw& draw = draws[chunk.draw];
           SetupVertices verts;
           VaryingList list;
           chunkVertices(chunk, &verts, &list);
           const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
-          for (uint32_t q = cr.start[r]; q < cr.start[r + 1]; ++q) {
+          for (uint32_t q = first; q < end; ++q) {
             const uint32_t entry = cr.entries[q], i = entry & ~kOwner;
             if (used + setupSlots(codes[i]) > kRegionSlots) flush();
             const size_t made = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i],
