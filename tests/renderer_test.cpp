@@ -381,6 +381,38 @@ TEST(Frames, ErrorsReachTheCallbackAndKeepLastStats) {
   EXPECT_EQ(g_errors.size(), 2u);
 }
 
+// A vertex index out of range, put into a primitive directly (addMesh refuses one): both paths
+// and every thread count report the same first error, and leave the framebuffer as it was.
+TEST(Frames, IndexOutOfRangeIsReportedByEveryPath) {
+  Scene scene = arraysScene();
+  ASSERT_GE(scene.meshes.size(), 3u);
+  Primitive& tent = scene.meshes[1].primitives[0];
+  const size_t vertices = tent.positions.size();
+  tent.indices[tent.indices.size() - 2] = uint32_t(vertices + 3);
+  const std::string want = "mesh 1 primitive 0: index " + std::to_string(vertices + 3) +
+                           " is out of range (" + std::to_string(vertices) + " vertices)";
+  auto check = [&](const char* what) {
+    for (RenderPath path : {RenderPath::kReference, RenderPath::kFast})
+      for (int threads : {1, 2, 3}) {
+        SCOPED_TRACE(std::string(what) + (path == RenderPath::kFast ? ", fast, threads " : ", reference, threads ") +
+                     std::to_string(threads));
+        RenderOptions o;
+        o.path = path;
+        o.threads = threads;
+        Image im = blank(96, 64);
+        const Image untouched = im;
+        Status s = render(scene, arraysCamera(), o, im.view());
+        EXPECT_FALSE(s.ok());
+        EXPECT_EQ(s.error, want);
+        EXPECT_EQ(firstDifference(im, untouched), "identical");
+      }
+  };
+  check("a bad index");
+  // A later primitive's own error does not hide the earlier bad index.
+  scene.meshes[2].primitives[0].material = 99;
+  check("a bad index, then a bad material");
+}
+
 // ---- SceneChanges
 
 struct Change {

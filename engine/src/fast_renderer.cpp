@@ -68,6 +68,7 @@ constexpr size_t kCullBatchChunks = 1024; // culled ahead of set-up (512 KiB of 
 constexpr int kRegionPixels = 128;
 constexpr size_t kRegionSlots = 1 << 12;  // a worker's record slots (1.8 MiB; 2^11 and 2^13 tied)
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
+constexpr size_t kIndexBlock = 1 << 18;   // indices checked by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
@@ -88,7 +89,7 @@ struct VertexJob {  // vertices [first, last) of draws[draw]
   uint32_t draw;
   size_t first, last;
 };
-struct Chunk {  // triangles [first, last) of draws[draw]
+struct Chunk {  // triangles [first, last) of draws[draw] (or its indices, for the check)
   uint32_t draw;
   size_t first, last;
 };
@@ -194,9 +195,9 @@ void FastArenaDeleter::operator()(FastArena* arena) const { delete arena; }
 FastArenaPtr makeFastArena(const Allocator* hooks) { return FastArenaPtr(new FastArena(hooks)); }
 size_t fastArenaBytes(const FastArena& arena) { return arena.bytes(); }
 
-void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
-                const std::vector<Draw>& draws, const RenderOptions& options,
-                const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats) {
+Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
+                  const std::vector<Draw>& draws, const RenderOptions& options,
+                  const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats) {
   Stopwatch clock;
   Tiles& tiles = arena.tiles;
   tiles.size = options.tile_size;
@@ -254,6 +255,21 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     });
 #endif
   };
+
+  // Vertex indices in range (prepareFrame left them to this parallel scan), before anything
+  // reads vertices through them.
+  arena.chunks.clear();
+  for (size_t d = 0; d < draws.size(); ++d)
+    for (size_t i = 0; i < draws[d].prim->indices.size(); i += kIndexBlock)
+      arena.chunks.push_back({uint32_t(d), i, std::min(draws[d].prim->indices.size(), i + kIndexBlock)});
+  std::atomic<bool> bad_index{false};
+  forEach(arena.chunks.size(), 2, [&](size_t j) {
+    const Chunk& c = arena.chunks[j];
+    const Primitive& p = *draws[c.draw].prim;
+    if (!indicesInRange(p.indices.data() + c.first, c.last - c.first, p.positions.size()))
+      bad_index.store(true, std::memory_order_relaxed);
+  });
+  if (bad_index) return checkIndices(scene);
 
   Scratch<Scratch<uint32_t>>& bins = arena.bins;
   if (bins.size() < tile_count) bins.resize(tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
@@ -652,6 +668,7 @@ void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
   });
   stats->stages.resolve_ms += clock.lap();
+  return {};
 }
 
 }  // namespace tessera::pipeline

@@ -16,7 +16,7 @@ namespace {
 
 const Material kDefaultMaterial{};
 
-Status checkPrimitive(const Scene& scene, const Primitive& p, int mesh, size_t index) {
+Status checkPrimitive(const Scene& scene, const Primitive& p, int mesh, size_t index, bool indices) {
   // Built only on failure: this runs for every primitive of every frame.
   auto where = [&] { return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(index); };
   const size_t n = p.positions.size();
@@ -33,9 +33,7 @@ Status checkPrimitive(const Scene& scene, const Primitive& p, int mesh, size_t i
   if (p.indices.size() % 3 != 0)
     return Status::failure(where() + ": index count " + std::to_string(p.indices.size()) +
                            " is not a multiple of 3");
-  bool out_of_range = false;  // branch-free, so that the compiler vectorizes the scan
-  for (uint32_t i : p.indices) out_of_range |= i >= n;
-  if (out_of_range)
+  if (indices && !indicesInRange(p.indices.data(), p.indices.size(), n))
     for (uint32_t i : p.indices)
       if (i >= n)
         return Status::failure(where() + ": index " + std::to_string(i) + " is out of range (" +
@@ -76,8 +74,20 @@ void toArray(const glm::vec3& v, float out[3]) {
 
 }  // namespace
 
+Status checkIndices(const Scene& scene) {
+  for (const Instance& inst : scene.instances) {
+    if (inst.mesh < 0 || inst.mesh >= int(scene.meshes.size())) continue;  // prepareFrame's error
+    const Mesh& mesh = scene.meshes[inst.mesh];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      Status s = checkPrimitive(scene, mesh.primitives[p], inst.mesh, p, true);
+      if (!s.ok()) return s;
+    }
+  }
+  return {};
+}
+
 Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOptions& options,
-                    const FramebufferView& fb, Frame* frame, std::vector<Draw>* draws) {
+                    const FramebufferView& fb, Frame* frame, std::vector<Draw>* draws, bool check_indices) {
   if (!fb.color) return Status::failure("framebuffer: color pointer is null");
   if (fb.width < 1 || fb.height < 1 || fb.width > 16384 || fb.height > 16384)
     return Status::failure("framebuffer: size " + std::to_string(fb.width) + "x" +
@@ -177,7 +187,7 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
     const Mesh& mesh = scene.meshes[inst.mesh];
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const Primitive& prim = mesh.primitives[p];
-      Status s = checkPrimitive(scene, prim, inst.mesh, p);
+      Status s = checkPrimitive(scene, prim, inst.mesh, p, check_indices);
       if (!s.ok()) return s;
       if (prim.indices.empty()) continue;
       Draw d;

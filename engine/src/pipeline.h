@@ -118,9 +118,20 @@ struct Frame {
 };
 
 // Validates the inputs and derives the Frame and the draws (opaque and masked first, then
-// blended, each in submission order). Error: names the offending index or value.
+// blended, each in submission order). Error: names the offending index or value. Without
+// check_indices the vertex indices are left to the caller (the fast path scans them in
+// parallel, and names a bad one with checkIndices()).
 Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOptions& options,
-                    const FramebufferView& fb, Frame* frame, std::vector<Draw>* draws);
+                    const FramebufferView& fb, Frame* frame, std::vector<Draw>* draws,
+                    bool check_indices = true);
+// prepareFrame's error for the first primitive, in instance order, with an index out of range.
+Status checkIndices(const Scene& scene);
+// True when indices[0 .. count) are all below `vertices` (branch-free: the compiler vectorizes it).
+inline bool indicesInRange(const uint32_t* indices, size_t count, size_t vertices) {
+  bool out_of_range = false;
+  for (size_t i = 0; i < count; ++i) out_of_range |= indices[i] >= vertices;
+  return !out_of_range;
+}
 
 // The texture view of a draw's base colour texture.
 simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw);
@@ -282,9 +293,10 @@ size_t fastArenaBytes(const FastArena& arena);
 void renderReference(ReferenceScratch& scratch, const Scene& scene, const Frame& frame,
                      const std::vector<Draw>& draws, const RenderOptions& options,
                      const FramebufferView& fb, RenderStats* stats);
-void renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
-                const std::vector<Draw>& draws, const RenderOptions& options,
-                const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats);
+// Fails, with the framebuffer untouched, when a draw's vertex index is out of range.
+Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
+                  const std::vector<Draw>& draws, const RenderOptions& options,
+                  const FramebufferView& fb, const simd::Kernels& kernels, RenderStats* stats);
 
 // ---- framebuffer access (RGBA8 packed with R in the low byte, as the kernels produce it)
 inline uint8_t* pixelAddress(const FramebufferView& fb, int x, int y) {

@@ -127,7 +127,11 @@ Status RenderContext::render(const Scene& scene, const Camera& camera, const Ren
       if (!s.ok()) return s;
     }
     ContextMemory& m = *memory_;
-    Status s = prepareFrame(scene, camera, options, fb, &m.frame, &m.draws);
+    // The fast path checks the vertex indices itself, in parallel.
+    Status s = prepareFrame(scene, camera, options, fb, &m.frame, &m.draws, kernels == nullptr);
+    // Another error may come after a bad index in submission order: then the first error is
+    // the full check's.
+    if (!s.ok() && kernels) s = prepareFrame(scene, camera, options, fb, &m.frame, &m.draws);
     if (!s.ok()) return s;
     RenderStats local;
     local.path = options.path;
@@ -135,7 +139,8 @@ Status RenderContext::render(const Scene& scene, const Camera& camera, const Ren
     if (kernels) {
       local.isa = isaOfTarget(kernels->target);
       if (!m.fast) m.fast = makeFastArena(&m.allocator);
-      renderFast(*m.fast, scene, m.frame, m.draws, options, fb, *kernels, &local);
+      s = renderFast(*m.fast, scene, m.frame, m.draws, options, fb, *kernels, &local);
+      if (!s.ok()) return s;
     } else {
       renderReference(m.reference, scene, m.frame, m.draws, options, fb, &local);
     }
