@@ -21,8 +21,8 @@
 // vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
 // after the pending opaque pixels of the tile have been resolved.
 //
-// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), the codes,
-// boxes and region lists of a batch of chunks, kRegionSlots records per worker, and the
+// Memory: the frame in tile-major order (colour, depth, visible-triangle ids), the codes
+// and region lists of a batch of chunks, kRegionSlots records per worker, and the
 // transformed vertices of at most kVertexBudget vertices, or of one larger draw; a draw
 // above kWindowVertices is drawn in windows of its vertices (only a draw whose chunks each
 // reach across more than that needs more). All of it lives in the FastArena of the render
@@ -147,7 +147,7 @@ struct FastArena {
   explicit FastArena(const Allocator* h)
       : tiles(h), tile_shaded(h), bins(h), regions(h), region_counts(h), busy(h), region_used(h), slots(h), free_slots(h),
         verts(h), vertex_records(h), screen(h), vertex_base(h), record_base(h), varying_lists(h), vertex_first(h),
-        vertex_jobs(h), chunks(h), codes(h), boxes(h), views(h), params(h),
+        vertex_jobs(h), chunks(h), codes(h), views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after the frame)
@@ -169,7 +169,6 @@ struct FastArena {
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
   Scratch<uint8_t> codes;          // cull codes of a batch of chunks, kChunkTriangles per chunk
-  Scratch<simd::CullBox> boxes;    // and the pixel boxes of the kept ones
   Scratch<simd::TextureView> views;
   Scratch<simd::DrawParams> params;
   std::unique_ptr<tbb::task_arena> workers;
@@ -183,7 +182,7 @@ struct FastArena {
                scratchBytes(free_slots) + scratchBytes(verts) + scratchBytes(vertex_records) +
                scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(record_base) +
                scratchBytes(varying_lists) + scratchBytes(vertex_first) + scratchBytes(vertex_jobs) +
-               scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(boxes) + scratchBytes(views) + scratchBytes(params);
+               scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
     for (const ChunkRegions& r : regions) n += scratchBytes(r.start) + scratchBytes(r.entries);
     for (const RegionRecords& r : slots) n += scratchBytes(r.records) + scratchBytes(r.draw);
@@ -446,7 +445,6 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     for (size_t coded_first = 0; coded_first < arena.chunks.size(); coded_first += kCullBatchChunks) {
       const size_t batch = std::min(arena.chunks.size() - coded_first, kCullBatchChunks);
       arena.codes.resize(batch * kChunkTriangles);
-      arena.boxes.resize(batch * kChunkTriangles);
       if (arena.regions.size() < batch) arena.regions.resize(batch, ChunkRegions(arena.hooks));
       // Culls chunk j of the batch and sorts the triangles it keeps to their regions.
       auto sortToRegions = [&](size_t j) {
@@ -458,7 +456,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
         const size_t n = chunk.last - chunk.first;
         const uint32_t* idx = draw.prim->indices.data() + 3 * chunk.first;
-        simd::CullBox* boxes = arena.boxes.data() + j * kChunkTriangles;
+        simd::CullBox boxes[kChunkTriangles];  // read only by the sort below: kept in L1
         kernels.cull_triangles(idx, n, screenVertices(screen, first_vertex), cullParams(frame, draw), codes, boxes);
         // Each kept triangle's rectangle of regions, from its pixel box (a counting sort: the
         // regions' counts, then their entries).

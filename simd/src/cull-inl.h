@@ -1,4 +1,4 @@
-// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges() and
+// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges(), its box, and
 // missesEveryCentre() of setup.h) over a batch of triangles, in double lanes. 16.8
 // coordinates, the area's products and the edge functions at the few pixel centres of a
 // tiny triangle are all integers below 2^51, so every step is exact in doubles and gives
