@@ -118,11 +118,13 @@ struct RenderStats {
   uint64_t tiles_touched = 0;      // fast path: tiles at least one triangle reached
   double milliseconds = 0.0;       // the whole call, wall clock
   // Wall-clock time per stage (they add up to about `milliseconds`; the reference path
-  // interleaves setup and raster per triangle and reports them together as raster_ms).
+  // interleaves setup and raster per triangle and reports them together as raster_ms; the
+  // fast path sets up and draws a screen region on one worker, and splits that wall time
+  // between setup_ms and raster_ms as its workers spent it).
   struct Stages {
     double prepare_ms = 0.0;   // validation, draw list, texture views
     double geometry_ms = 0.0;  // vertex transform and per-vertex lighting
-    double setup_ms = 0.0;     // clipping, triangle setup, culling, binning
+    double setup_ms = 0.0;     // culling, clipping, triangle setup, binning
     double raster_ms = 0.0;    // tiles: rasterization, depth test, shading
     double resolve_ms = 0.0;   // tiles -> the caller's framebuffer
   } stages;
