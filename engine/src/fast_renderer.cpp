@@ -67,6 +67,7 @@ constexpr size_t kCullBatchChunks = 1024; // culled ahead of set-up (512 KiB of 
 // better over the few regions an object covers.
 constexpr int kRegionPixels = 128;
 constexpr size_t kRegionSlots = 1 << 12;  // a worker's record slots (1.8 MiB; 2^11 and 2^13 tied)
+static_assert(kMaxSetupsPerTriangle <= kRegionSlots, "slots take any one triangle");
 constexpr size_t kVertexBlock = 2048;     // transformed by one worker
 constexpr size_t kIndexBlock = 1 << 18;   // indices checked by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
@@ -156,7 +157,7 @@ struct FastArena {
   Scratch<SetupCounts> region_counts;
   Scratch<uint32_t> busy;          // the regions with triangles in the cull batch
   Scratch<uint8_t> region_used;
-  Scratch<RegionRecords> slots;    // one per worker, lent out under slots_lock
+  Scratch<RegionRecords> slots;    // a region task's record slots, lent out under slots_lock
   Scratch<uint32_t> free_slots;
   std::mutex slots_lock;
   Scratch<ClipVertex> verts;       // the current draw group's vertices: full ones, or
@@ -280,14 +281,13 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   const size_t region_count = size_t(region_columns) * region_rows;
   const int region_shift = __builtin_ctz(unsigned(region_tiles * tiles.size));  // pixel -> region
   arena.region_counts.resize(region_count);
-  // No more region tasks run at once than there are threads, each with its slots.
-  if (arena.slots.size() < size_t(threads)) arena.slots.resize(threads, RegionRecords(arena.hooks));
+  // Record slots, one set per region task running at once, made when first needed: a frame
+  // asking for many threads on few cores makes only as many as run. At most `threads` run,
+  // and the reserve keeps the sets in place while another is made.
+  arena.slots.reserve(std::max(arena.slots.size(), size_t(threads)));
+  arena.free_slots.reserve(arena.slots.capacity());
   arena.free_slots.clear();
-  for (int i = 0; i < threads; ++i) {
-    arena.slots[i].records.resize(kRegionSlots);
-    arena.slots[i].draw.resize(kRegionSlots);
-    arena.free_slots.push_back(uint32_t(i));
-  }
+  for (size_t i = 0; i < arena.slots.size(); ++i) arena.free_slots.push_back(uint32_t(i));
   stats->stages.prepare_ms += clock.lap();
 
   // Draws the tile's bin, whose entries index records[] and draw_of[].
@@ -568,8 +568,14 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         int64_t drawing_ns = 0;
         const size_t r = arena.busy[k];
         RegionRecords* slots;
-        {  // one set of slots per thread: no more regions run at once
+        {
           std::lock_guard<std::mutex> lock(arena.slots_lock);
+          if (arena.free_slots.empty()) {
+            arena.slots.emplace_back(arena.hooks);
+            arena.slots.back().records.resize(kRegionSlots);
+            arena.slots.back().draw.resize(kRegionSlots);
+            arena.free_slots.push_back(uint32_t(arena.slots.size() - 1));
+          }
           slots = &arena.slots[arena.free_slots.back()];
           arena.free_slots.pop_back();
         }
