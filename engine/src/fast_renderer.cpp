@@ -146,9 +146,10 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
 
 struct FastArena {
   explicit FastArena(const Allocator* h)
-      : tiles(h), tile_shaded(h), bins(h), regions(h), region_counts(h), busy(h), region_used(h), slots(h), free_slots(h),
-        verts(h), vertex_records(h), screen(h), vertex_base(h), record_base(h), varying_lists(h), vertex_first(h),
-        vertex_jobs(h), chunks(h), codes(h), views(h), params(h),
+      : tiles(h), tile_shaded(h), bins(h), regions(h), region_counts(h), busy(h), region_used(h),
+        slots(h), free_slots(h), verts(h), vertex_records(h), screen(h), vertex_base(h),
+        record_base(h), varying_lists(h), vertex_first(h), vertex_jobs(h), chunks(h), codes(h),
+        views(h), params(h),
         hooks(h) {}
   Tiles tiles;
   Scratch<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after the frame)
@@ -179,11 +180,12 @@ struct FastArena {
   size_t bytes() const {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
                scratchBytes(tiles.touched) + scratchBytes(tile_shaded) + scratchBytes(bins) +
-               scratchBytes(regions) + scratchBytes(region_counts) + scratchBytes(busy) + scratchBytes(region_used) + scratchBytes(slots) +
-               scratchBytes(free_slots) + scratchBytes(verts) + scratchBytes(vertex_records) +
-               scratchBytes(screen) + scratchBytes(vertex_base) + scratchBytes(record_base) +
-               scratchBytes(varying_lists) + scratchBytes(vertex_first) + scratchBytes(vertex_jobs) +
-               scratchBytes(chunks) + scratchBytes(codes) + scratchBytes(views) + scratchBytes(params);
+               scratchBytes(regions) + scratchBytes(region_counts) + scratchBytes(busy) +
+               scratchBytes(region_used) + scratchBytes(slots) + scratchBytes(free_slots) +
+               scratchBytes(verts) + scratchBytes(vertex_records) + scratchBytes(screen) +
+               scratchBytes(vertex_base) + scratchBytes(record_base) + scratchBytes(varying_lists) +
+               scratchBytes(vertex_first) + scratchBytes(vertex_jobs) + scratchBytes(chunks) +
+               scratchBytes(codes) + scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
     for (const ChunkRegions& r : regions) n += scratchBytes(r.start) + scratchBytes(r.entries);
     for (const RegionRecords& r : slots) n += scratchBytes(r.records) + scratchBytes(r.draw);

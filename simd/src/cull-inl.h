@@ -1,5 +1,5 @@
-// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges(), its box, and
-// missesEveryCentre() of setup.h) over a batch of triangles, in double lanes. 16.8
+// Cull family: cull_triangles, the screen-space half of triangle set-up (setupEdges(), its
+// box, and missesEveryCentre() of setup.h) over a batch of triangles, in double lanes. 16.8
 // coordinates, the area's products and the edge functions at the few pixel centres of a
 // tiny triangle are all integers below 2^51, so every step is exact in doubles and gives
 // their 64-bit integer results; floor() of a coordinate / 256 is its arithmetic shift. No
@@ -22,8 +22,8 @@ namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
-// where some vertex is outside a clip plane (2 where clipping gives nothing). box[] receives the pixel boxes (min_x, min_y,
-// max_x, max_y), meaningful in kept lanes.
+// where some vertex is outside a clip plane (2 where clipping gives nothing). box[] receives
+// the pixel boxes (min_x, min_y, max_x, max_y), meaningful in kept lanes.
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
