@@ -101,7 +101,12 @@ struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they
   Scratch<uint32_t> entries;  // triangle (index in the chunk) | kOwner
   SetupCounts counts;         // the triangles the cull dropped
   uint16_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // the regions with entries lie in this rectangle (x0 > x1: none)
+  // The index in start[] of region (rx, ry), which lies in the rectangle.
+  size_t local(int rx, int ry) const { return size_t(ry - y0) * size_t(x1 - x0 + 1) + size_t(rx - x0); }
 };
+int64_t nanosecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count();
+}
 // Marks the entry of a triangle in the first region it overlaps, which counts it in the stats.
 constexpr uint32_t kOwner = 1u << 31;
 constexpr uint16_t kNoRegion = 0xFFFF;  // a triangle to be clipped that gives nothing
@@ -472,6 +477,9 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           m += codes[i] != simd::kCullDrop;
         }
         cr.counts.in = cr.counts.culled = n - m;
+        SetupVertices verts;  // for the triangles to be clipped
+        VaryingList list;
+        chunkVertices(chunk, &verts, &list);
         for (size_t k = 0; k < m; ++k) {
           const size_t i = kept[k];
           uint16_t* q = rect[k];
@@ -480,9 +488,6 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             // themselves); when it gives nothing, it is counted here and goes no further.
             simd::TriangleSetup made[kMaxSetupsPerTriangle];
             SetupCounts once;
-            SetupVertices verts;
-            VaryingList list;
-            chunkVertices(chunk, &verts, &list);
             const size_t setups = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i], made, &once);
             if (setups == 0) {
               cr.counts.in += once.in;
@@ -518,20 +523,18 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           cr.x0 = std::min(cr.x0, q[0]), cr.y0 = std::min(cr.y0, q[1]);
           cr.x1 = std::max(cr.x1, q[2]), cr.y1 = std::max(cr.y1, q[3]);
         }
-        const size_t width = cr.x0 <= cr.x1 ? size_t(cr.x1 - cr.x0 + 1) : 0;
-        const size_t local = width ? width * size_t(cr.y1 - cr.y0 + 1) : 0;
+        const size_t local = cr.x0 <= cr.x1 ? size_t(cr.x1 - cr.x0 + 1) * size_t(cr.y1 - cr.y0 + 1) : 0;
         cr.start.assign(local + 1, 0);
         uint32_t* count = cr.start.data();
-        auto at = [&](int rx, int ry) { return size_t(ry - cr.y0) * width + size_t(rx - cr.x0); };
         for (size_t k = 0; k < m; ++k) {
           const uint16_t* q = rect[k];
           if (q[0] == kNoRegion) continue;
           if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) {  // one region: most triangles of a dense mesh
-            ++count[at(q[0], q[1])];
+            ++count[cr.local(q[0], q[1])];
             continue;
           }
           for (int ry = q[1]; ry <= q[3]; ++ry)
-            for (int rx = q[0]; rx <= q[2]; ++rx) ++count[at(rx, ry)];
+            for (int rx = q[0]; rx <= q[2]; ++rx) ++count[cr.local(rx, ry)];
         }
         for (size_t r = 1; r < local; ++r) count[r] += count[r - 1];
         if (local) count[local] = count[local - 1];
@@ -541,11 +544,11 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           const uint32_t i = kept[k];
           const uint16_t* q = rect[k];
           if (q[0] == kNoRegion) continue;
-          entries[--count[at(q[0], q[1])]] = uint32_t(i) | kOwner;
+          entries[--count[cr.local(q[0], q[1])]] = uint32_t(i) | kOwner;
           if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) continue;
           for (int ry = q[1]; ry <= q[3]; ++ry)
             for (int rx = q[0]; rx <= q[2]; ++rx)
-              if (rx != q[0] || ry != q[1]) entries[--count[at(rx, ry)]] = uint32_t(i);
+              if (rx != q[0] || ry != q[1]) entries[--count[cr.local(rx, ry)]] = uint32_t(i);
         }
       };
       forEach(batch, 2, sortToRegions);
@@ -594,7 +597,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
               if (!bins[tile].empty()) drawTile(tile, slots->records.data(), slots->draw.data());
             }
           used = 0;
-          drawing_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count();
+          drawing_ns += nanosecondsSince(start);
         };
         SetupCounts& counts = arena.region_counts[r];
         counts = {};
@@ -602,8 +605,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         for (size_t j = 0; j < batch; ++j) {
           const ChunkRegions& cr = arena.regions[j];
           if (rx < cr.x0 || rx > cr.x1 || ry < cr.y0 || ry > cr.y1) continue;
-          const size_t local = size_t(ry - cr.y0) * (cr.x1 - cr.x0 + 1) + size_t(rx - cr.x0);
-          const uint32_t first = cr.start[local], end = cr.start[local + 1];
+          const size_t at = cr.local(rx, ry);
+          const uint32_t first = cr.start[at], end = cr.start[at + 1];
           if (first == end) continue;
           const Chunk& chunk = arena.chunks[coded_first + j];
           const Draw& draw = draws[chunk.draw];
@@ -632,9 +635,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           std::lock_guard<std::mutex> lock(arena.slots_lock);
           arena.free_slots.push_back(uint32_t(slots - arena.slots.data()));
         }
-        const int64_t total =
-            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - begin).count();
-        region_ns.fetch_add(total - drawing_ns, std::memory_order_relaxed);
+        region_ns.fetch_add(nanosecondsSince(begin) - drawing_ns, std::memory_order_relaxed);
         tile_ns.fetch_add(drawing_ns, std::memory_order_relaxed);
       };
       forEach(arena.busy.size(), 2, runRegion);
