@@ -990,6 +990,63 @@ TEST(FrontEnd, RegionsKeepSubmissionOrder) {
   EXPECT_EQ(checker.checks(), 27);
 }
 
+// The deferred resolve shades blocks of pixels (4 x 4 on AVX-512) and takes a lane's texture
+// derivatives from the lanes of its 2x2 quad where the whole quad is its triangle's. Micro
+// triangles with unrelated uv at every vertex make derivatives taken from another triangle
+// pick other mip levels: bands of triangles of 10, 3 and 1.3 pixels give blocks of one
+// triangle, of a few (selected) and of many (gathered), the last in the tiles' last rows,
+// which are not a whole block (47 rows; tiles of 8 and 64): rows past the tile are loaded
+// as copies of the block's first, and must not pass for a lane's quad.
+TEST(Resolve, MicroTrianglesTakeTheirOwnTextureDerivatives) {
+  Rng rng(43);
+  Primitive p;
+  auto cellRow = [&](float y0, float cell, int rows) {
+    for (int r = 0; r < rows; ++r)
+      for (float x = 0.0f; x < 61.0f; x += cell) {
+        const float y = y0 + float(r) * cell;
+        const glm::vec3 c[4] = {{x, y, 0.0f}, {x + cell, y, 0.0f}, {x, y + cell, 0.0f}, {x + cell, y + cell, 0.0f}};
+        for (int k : {0, 1, 2, 1, 3, 2}) {
+          p.indices.push_back(uint32_t(p.positions.size()));
+          p.positions.push_back(c[k]);
+          p.uv0.push_back(glm::vec2(rng.range(-4.0f, 4.0f), rng.range(-4.0f, 4.0f)));
+        }
+      }
+  };
+  cellRow(0.0f, 10.0f, 2);
+  cellRow(20.0f, 3.0f, 4);
+  cellRow(32.0f, 1.3f, 12);  // down to the last row, 46
+  p.normals.assign(p.positions.size(), glm::vec3(0.0f, 0.0f, 1.0f));
+  p.material = 0;
+  Scene scene = primitiveScene(std::move(p), glm::vec3(30.0f, 22.0f, 50.0f));
+  std::vector<uint8_t> texels(32 * 32 * 4);
+  for (uint8_t& b : texels) b = uint8_t(rng.bits());
+  Texture texture;
+  ASSERT_TRUE(makeTexture(texels.data(), 32, 32, true, true, "noise", &texture).ok());
+  scene.textures.push_back(std::move(texture));
+  Material m;
+  m.base_color_texture.texture = 0;  // trilinear, repeat
+  scene.materials.push_back(m);
+  Camera cam;  // world x, y = pixel coordinates, row 0 at the top
+  cam.use_matrices = true;
+  cam.projection = glm::ortho(0.0f, 61.0f, 47.0f, 0.0f, -1.0f, 1.0f);
+  const Target target{61, 47};
+  Checker checker;
+  RenderOptions o;
+  o.cull = CullMode::kNone;
+  const Output ref = renderReference(scene, cam, o, target);
+  ASSERT_TRUE(ref.status.ok()) << ref.status.error;
+  // The premise: ~1100 triangles of 0.85 px² in the last band, most pixels of a 4 x 4 block
+  // each of its own.
+  EXPECT_GT(ref.stats.triangles_drawn, 1000u);
+  for (Isa isa : availableIsas())
+    for (int tile : {8, 64}) {
+      o.isa = isa;
+      o.tile_size = tile;
+      checker.check(ref, scene, cam, o, std::string("micro triangles, ") + isaName(isa) + ", tile " + std::to_string(tile));
+    }
+  EXPECT_EQ(checker.checks(), int(2 * availableIsas().size()));
+}
+
 // More vertices than the vertex stage transforms ahead (2^18): the draws are split into
 // groups, and a draw larger than the budget is transformed alone.
 TEST(FrontEnd, DrawGroupsBeyondTheVertexBudgetEqualReference) {

@@ -141,22 +141,20 @@ HWY_INLINE void ForEachPassingSpan(D d, const TriangleSetup& t, const TileTarget
   if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
 }
 
-#if HWY_MAX_BYTES >= 32  // blocks need at least 8 lanes
-// ---- blocks of R rows per vector, for triangles at most Lanes(d) / R pixels wide
-// Small triangles fill few lanes of a row span (a 5-pixel-wide triangle leaves 11 of 16
-// AVX-512 lanes idle, on every row), so their coverage and depth run on blocks of R rows of
-// W = Lanes(d) / R pixels: lane i is pixel (x + i % W, y + i / W). Each pixel's values are
-// computed exactly as in the row walk, only several rows at once.
-
-// Tile memory of a block: R rows of W elements, `stride` apart; rows at and past `rows` are
-// never written (they may lie past the tile), and are read from row 0 instead.
+// Tile memory of a block: R rows of Lanes(d) / R elements, `stride` apart; rows at and past
+// `rows` are never written (they may lie past the tile), and are read from row 0 instead.
 template <size_t R, class D, typename T>
 HWY_INLINE hn::Vec<D> LoadBlock(D d, const T* p, size_t stride, int32_t rows) {
-  const hn::Half<D> dh;
-  if constexpr (R == 2) {
+  if constexpr (R == 1) {
+    return hn::LoadU(d, p);
+  }
+#if HWY_TARGET != HWY_SCALAR  // one lane: no halves
+  else if constexpr (R == 2) {
+    const hn::Half<D> dh;
     return hn::Combine(d, hn::LoadU(dh, rows > 1 ? p + stride : p), hn::LoadU(dh, p));
   } else {
-    static_assert(R == 4, "blocks of 2 or 4 rows");
+    static_assert(R == 4, "blocks of 1, 2 or 4 rows");
+    const hn::Half<D> dh;
     const hn::Half<decltype(dh)> dq;
     const T* p1 = rows > 1 ? p + stride : p;
     const T* p2 = rows > 2 ? p + 2 * stride : p;
@@ -164,24 +162,37 @@ HWY_INLINE hn::Vec<D> LoadBlock(D d, const T* p, size_t stride, int32_t rows) {
     return hn::Combine(d, hn::Combine(dh, hn::LoadU(dq, p3), hn::LoadU(dq, p2)),
                        hn::Combine(dh, hn::LoadU(dq, p1), hn::LoadU(dq, p)));
   }
+#endif
 }
 
 template <size_t R, class D, typename T>
 HWY_INLINE void StoreBlock(D d, hn::Vec<D> v, T* p, size_t stride, int32_t rows) {
-  (void)d;
-  const hn::Half<D> dh;
-  const auto lo = hn::LowerHalf(dh, v), hi = hn::UpperHalf(dh, v);
-  if constexpr (R == 2) {
-    hn::StoreU(lo, dh, p);
-    if (rows > 1) hn::StoreU(hi, dh, p + stride);
+  if constexpr (R == 1) {
+    hn::StoreU(v, d, p);
+  }
+#if HWY_TARGET != HWY_SCALAR
+  else if constexpr (R == 2) {
+    const hn::Half<D> dh;
+    hn::StoreU(hn::LowerHalf(dh, v), dh, p);
+    if (rows > 1) hn::StoreU(hn::UpperHalf(dh, v), dh, p + stride);
   } else {
+    const hn::Half<D> dh;
     const hn::Half<decltype(dh)> dq;
+    const auto lo = hn::LowerHalf(dh, v), hi = hn::UpperHalf(dh, v);
     hn::StoreU(hn::LowerHalf(dq, lo), dq, p);
     if (rows > 1) hn::StoreU(hn::UpperHalf(dq, lo), dq, p + stride);
     if (rows > 2) hn::StoreU(hn::LowerHalf(dq, hi), dq, p + 2 * stride);
     if (rows > 3) hn::StoreU(hn::UpperHalf(dq, hi), dq, p + 3 * stride);
   }
+#endif
 }
+
+#if HWY_MAX_BYTES >= 32  // blocks need at least 8 lanes
+// ---- blocks of R rows per vector, for triangles at most Lanes(d) / R pixels wide
+// Small triangles fill few lanes of a row span (a 5-pixel-wide triangle leaves 11 of 16
+// AVX-512 lanes idle, on every row), so their coverage and depth run on blocks of R rows of
+// W = Lanes(d) / R pixels: lane i is pixel (x + i % W, y + i / W). Each pixel's values are
+// computed exactly as in the row walk, only several rows at once.
 
 // Walks triangle t's pixels inside the tile (x_lo..x_hi, y_lo..y_hi) in blocks of R rows:
 // coverage (counted when asked), depth, LESS. For each block with a lane that passes, calls

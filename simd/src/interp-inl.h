@@ -120,6 +120,11 @@ template <class D, class Tri>
 HWY_INLINE hn::Vec<D> LaneDy(D d, const Tri& tri, int32_t py) {
   return hn::Sub(hn::Set(d, float(py) + 0.5f), tri.at(d, kOffOriginY));
 }
+// Rows per lane (blocks of pixels): the same values, float(py) + 0.5 being exact.
+template <class D, class Tri>
+HWY_INLINE hn::Vec<D> LaneDy(D d, const Tri& tri, hn::Vec<hn::RebindToSigned<D>> py) {
+  return hn::Sub(hn::Add(hn::ConvertTo(d, py), hn::Set(d, 0.5f)), tri.at(d, kOffOriginY));
+}
 
 // The perspective-correct varyings of the pixels px of one row (dy = LaneDy of the row):
 // w = 1 / (1/w plane), one division per pixel; varying(k) = (varying k / w plane) * w.
@@ -134,10 +139,10 @@ struct Perspective {
   }
 };
 
-// uv of varying pair k at pixel columns qx of row qy: fragmentUv() per lane.
+// uv of varying pair k at pixel columns qx of rows qy: fragmentUv() per lane.
 template <class D, class Tri>
 HWY_INLINE void QuadUv(D d, const Tri& tri, int32_t k, hn::Vec<hn::RebindToSigned<D>> qx,
-                       int32_t qy, hn::Vec<D> uv[2]) {
+                       hn::Vec<hn::RebindToSigned<D>> qy, hn::Vec<D> uv[2]) {
   const Perspective<D, Tri> at(d, tri, qx, LaneDy(d, tri, qy));
   uv[0] = at.varying(d, tri, size_t(k));
   uv[1] = at.varying(d, tri, size_t(k) + 1);

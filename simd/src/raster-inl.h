@@ -28,13 +28,39 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// shadeFragment() for the lanes in `pass` at columns px of row py. Returns the lanes kept
-// by the alpha test and their colours in *rgba (dst: the current colours).
+// Pixels in blocks of kCols x kRows per vector (lane i: column i % kCols, row i / kCols),
+// quad-aligned: each 2x2 quad of texture derivatives lies in one vector.
+template <class D>
+struct BlockShape {
+  static constexpr int32_t kLanes = int32_t(hn::MaxLanes(D()));
+  static constexpr int32_t kCols = kLanes >= 8 ? 4 : kLanes >= 4 ? 2 : 1;
+  static constexpr int32_t kRows = kLanes / kCols;
+  static constexpr int32_t kLog2Cols = kCols == 4 ? 2 : kCols == 2 ? 1 : 0;
+  static constexpr bool kHoldsQuads = kCols >= 2 && kRows >= 2;
+};
+
+// The lanes of each lane's quad in a BlockShape block: [0] its top left, [1] the one to the
+// right of that, [2] the one below it.
+template <class D>
+HWY_INLINE void QuadLanes(D d, hn::Vec<hn::RebindToSigned<D>> lanes[3]) {
+  const hn::RebindToSigned<D> di;
+  constexpr int32_t kCols = BlockShape<D>::kCols;
+  lanes[0] = hn::And(LaneIota(di, 0), hn::Set(di, ~(kCols | 1)));
+  lanes[1] = hn::Or(lanes[0], hn::Set(di, 1));
+  lanes[2] = hn::Or(lanes[0], hn::Set(di, kCols));
+  (void)d;
+}
+
+// shadeFragment() for the lanes in `pass` at pixels (px, py). Returns the lanes kept by the
+// alpha test and their colours in *rgba (dst: the current colours). quads_in_lanes: the
+// lanes are a BlockShape block, and each active lane's quad pixels are lanes evaluated with
+// the lane's own triangle — their uv are then taken from those lanes instead of evaluated
+// again (the same expressions at the same pixels, so the same bits).
 template <class D, class Tri>
 HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
-                                 hn::Vec<hn::RebindToSigned<D>> px, int32_t py, hn::Mask<D> pass,
-                                 hn::Vec<hn::RebindToUnsigned<D>> dst,
-                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba) {
+                                 hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                 hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
   TESSERA_TAGS(D);
   using VF = hn::Vec<D>;
   using VI = hn::Vec<hn::RebindToSigned<D>>;
@@ -48,12 +74,26 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   if (p.texture) {
     const int32_t k = p.uv_varying;
     const VF u = varying(k), v = varying(k + 1);
-    const VI qx = hn::And(px, hn::Set(di, ~1));
-    const int32_t qy = py & ~1;
     VF q00[2], q10[2], q01[2];
-    QuadUv(d, tri, k, qx, qy, q00);
-    QuadUv(d, tri, k, hn::Add(qx, hn::Set(di, 1)), qy, q10);
-    QuadUv(d, tri, k, qx, qy + 1, q01);
+    if constexpr (BlockShape<D>::kHoldsQuads) {
+      if (quads_in_lanes) {
+        VI quad[3];
+        QuadLanes(d, quad);
+        VF* q[3] = {q00, q10, q01};
+        for (int j = 0; j < 3; ++j) {
+          const auto from = hn::IndicesFromVec(d, quad[j]);
+          q[j][0] = hn::TableLookupLanes(u, from);
+          q[j][1] = hn::TableLookupLanes(v, from);
+        }
+      }
+    }
+    if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
+      const VI one = hn::Set(di, 1);
+      const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
+      QuadUv(d, tri, k, qx, qy, q00);
+      QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
+      QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
+    }
     const TexLevel& base = p.texture->levels[0];
     const VI lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]),
                               hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
@@ -124,6 +164,16 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   return keep;
 }
 
+// ShadeSpan for blocks of several triangles, out of line: inlined into ResolveTile three
+// times, ShadeSpan made GCC 12 take over 6 minutes on that function for SSSE3 alone.
+template <class D, class Tri>
+HWY_NOINLINE hn::Mask<D> ShadeMixedSpan(D d, const Tri& tri, const DrawParams& p,
+                                        hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                        hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                        hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
+  return ShadeSpan(d, tri, p, px, py, pass, dst, rgba, quads_in_lanes);
+}
+
 // Forward shading: colour written per fragment, in order (masked and blended draws).
 template <class D>
 HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawParams& p, const TileTarget& tile) {
@@ -134,7 +184,7 @@ HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawPara
     uint32_t* color = tile.color + index;
     const auto dst = hn::LoadU(du, color);
     hn::Vec<decltype(du)> rgba;
-    const auto keep = ShadeSpan(d, tri, p, px, py, pass, dst, &rgba);
+    const auto keep = ShadeSpan(d, tri, p, px, hn::Set(hn::RebindToSigned<D>(), py), pass, dst, &rgba, false);
     if (hn::AllFalse(d, keep)) return 0;
     hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
     if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
@@ -210,9 +260,10 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
   else VisibilityTriangleWith(d, t, record, tile);
 }
 
-// Shades every pixel with a recorded triangle, full vectors across triangle boundaries:
-// lanes gather their own triangle's planes, and lanes of different draws are shaded one
-// draw at a time.
+// Shades every pixel with a recorded triangle, in BlockShape blocks (square ones hold fewer
+// triangle edges than rows do: in dense meshes, more blocks of one triangle, fewer distinct
+// triangles in the others). Full vectors across triangle boundaries: lanes take their own
+// triangle's planes, and lanes of different draws are shaded one draw at a time.
 HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* record_draw,
                               const DrawParams* params, const TileTarget& tile) {
   const hn::ScalableTag<float> d;
@@ -220,31 +271,52 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
   using VI = hn::Vec<decltype(di)>;
   using VU = hn::Vec<decltype(du)>;
   using MF = hn::Mask<decltype(d)>;
-  const int32_t n = int32_t(hn::Lanes(d));
+  using Shape = BlockShape<decltype(d)>;
+  constexpr int32_t kCols = Shape::kCols, kRows = Shape::kRows;
   const float* base = reinterpret_cast<const float*>(records);
   const VU none = hn::Set(du, kNoRecord);
-  for (int32_t y = 0; y < tile.height; ++y) {
-    const int32_t py = tile.y0 + y;
-    const size_t row = size_t(y) * size_t(tile.stride);
-    for (int32_t x = 0; x < tile.width; x += n) {
-      uint32_t* ids_at = tile.ids + row + size_t(x);
-      const VU ids = hn::LoadU(du, ids_at);
-      MF todo = hn::And(hn::FirstN(d, size_t(tile.width - x)), hn::RebindMask(d, hn::Not(hn::Eq(ids, none))));
+  const size_t stride = size_t(tile.stride);
+  const VI lane = LaneIota(di, 0);
+  const VI col = hn::And(lane, hn::Set(di, kCols - 1)), row_of = hn::ShiftRight<Shape::kLog2Cols>(lane);
+  // Whether every lane to shade has its whole quad to shade, of its own triangle: then each
+  // quad pixel was evaluated with that triangle (gathered or selected by its id).
+  auto quadsOfOne = [&](VU ids, MF todo) {
+    if constexpr (Shape::kHoldsQuads) {
+      const VU mine = hn::IfThenElse(hn::RebindMask(du, todo), ids, none);
+      VI quad[3];
+      QuadLanes(d, quad);
+      auto same = hn::Eq(mine, mine);
+      for (const VI& j : quad)
+        same = hn::And(same, hn::Eq(mine, hn::TableLookupLanes(mine, hn::IndicesFromVec(du, hn::BitCast(du, j)))));
+      return hn::AllTrue(d, hn::Or(hn::RebindMask(d, same), hn::Not(todo)));
+    }
+    return false;
+  };
+  for (int32_t y = 0; y < tile.height; y += kRows) {
+    const int32_t rows = tile.height - y < kRows ? tile.height - y : kRows;
+    const MF rows_in = hn::RebindMask(d, hn::Lt(row_of, hn::Set(di, rows)));
+    const VI py = hn::Add(row_of, hn::Set(di, tile.y0 + y));
+    for (int32_t x = 0; x < tile.width; x += kCols) {
+      const size_t at = size_t(y) * stride + size_t(x);
+      const VU ids = LoadBlock<kRows>(du, tile.ids + at, stride, rows);
+      const MF inside = hn::And(rows_in, hn::RebindMask(d, hn::Lt(col, hn::Set(di, tile.width - x))));
+      MF todo = hn::And(inside, hn::RebindMask(d, hn::Not(hn::Eq(ids, none))));
       if (hn::AllFalse(d, todo)) continue;
-      // Inactive lanes gather from the first active lane's record (any valid index will do).
+      // Inactive lanes take the first active lane's record (any valid index will do).
       const uint32_t first = hn::ExtractLane(ids, size_t(hn::FindFirstTrue(d, todo)));
       const VI safe = hn::BitCast(di, hn::IfThenElse(hn::RebindMask(du, todo), ids, hn::Set(du, first)));
-      const VI px = LaneIota(di, tile.x0 + x);
-      uint32_t* color_at = tile.color + row + size_t(x);
-      VU color = hn::LoadU(du, color_at);
+      const VI px = hn::Add(col, hn::Set(di, tile.x0 + x));
+      VU color = LoadBlock<kRows>(du, tile.color + at, stride, rows);
       if (hn::AllTrue(d, hn::Or(hn::RebindMask(d, hn::Eq(ids, hn::Set(du, first))), hn::Not(todo)))) {
-        // One triangle for the whole span (the common case inside big triangles): broadcast
-        // its planes instead of gathering them — the same values, far fewer loads.
+        // One triangle for the whole block (the common case inside big triangles): its
+        // planes broadcast instead of gathered — the same values, far fewer loads — and
+        // every lane, active or not, evaluated with them, so quads are always in lanes.
         VU rgba;
         const UniformTri<decltype(d)> tri(records[first]);
-        const MF keep = ShadeSpan(d, tri, params[record_draw[first]], px, py, todo, color, &rgba);
+        const MF keep = ShadeSpan(d, tri, params[record_draw[first]], px, py, todo, color, &rgba, Shape::kHoldsQuads);
         color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
       } else {
+        const bool quads = quadsOfOne(ids, todo);
         const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
         const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
         while (!hn::AllFalse(d, todo)) {
@@ -252,6 +324,7 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
           const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
           VU rgba;
           // The distinct triangles of this draw's lanes: a few are selected, more gathered.
+          // Either way a lane's quad pixels of the same triangle were evaluated with it.
           SelectedTri<decltype(d)> few;
           MF rest = here;
           while (!hn::AllFalse(d, rest) && few.count < SelectedTri<decltype(d)>::kMax) {
@@ -261,14 +334,14 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
             few.lanes[few.count++] = mine;
             rest = hn::AndNot(mine, rest);
           }
-          const MF keep = hn::AllFalse(d, rest) ? ShadeSpan(d, few, params[k], px, py, here, color, &rgba)
-                                                : ShadeSpan(d, tri, params[k], px, py, here, color, &rgba);
+          const MF keep = hn::AllFalse(d, rest) ? ShadeMixedSpan(d, few, params[k], px, py, here, color, &rgba, quads)
+                                                : ShadeMixedSpan(d, tri, params[k], px, py, here, color, &rgba, quads);
           color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
           todo = hn::AndNot(here, todo);
         }
       }
-      hn::StoreU(color, du, color_at);
-      hn::StoreU(none, du, ids_at);
+      StoreBlock<kRows>(du, color, tile.color + at, stride, rows);
+      StoreBlock<kRows>(du, none, tile.ids + at, stride, rows);
     }
   }
 }
