@@ -249,12 +249,14 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
     return;
   }
 #if HWY_MAX_BYTES >= 32
-  // Narrow triangles: several rows per vector.
+  // Narrow triangles: several rows per vector. Up to a vector wide, one row per vector with
+  // the edge functions per lane, which spares the row walk's divisions.
   const int32_t n = int32_t(hn::Lanes(d)), width = x_hi - x_lo + 1;
 #if HWY_MAX_BYTES >= 64
   if (width <= n / 4 && VisibilityBlocks<4>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (width <= n / 2 && width > n / 4 && VisibilityBlocks<2>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
+  if (width <= n && width > n / 2 && VisibilityBlocks<1>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (Narrow(t, tile)) VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
   else VisibilityTriangleWith(d, t, record, tile);
