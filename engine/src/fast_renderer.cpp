@@ -22,15 +22,19 @@
 // after the pending opaque pixels of the tile have been resolved.
 //
 // Memory: the frame in tile-major order (colour, depth, visible-triangle ids), the codes
-// and region lists of a batch of chunks, kRegionSlots records per worker, and the
+// and region lists of a batch of chunks, kRegionSlots records and one tile per worker, and the
 // transformed vertices of at most kVertexBudget vertices, or of one larger draw; a draw
 // above kWindowVertices is drawn in windows of its vertices (only a draw whose chunks each
 // reach across more than that needs more). All of it lives in the FastArena of the render
 // context and is reused from frame to frame: steady rendering allocates nothing. A tile is
-// cleared when its first triangle arrives; tiles no triangle touches are resolved straight
-// from the clear values.
+// cleared when its first triangle arrives. One drawn only once in the frame (by its region's
+// last draw: most tiles, unless a region's triangles outgrow its record slots or the frame
+// has several batches) is drawn in the worker's own tile and written to the framebuffer at
+// once, in cache; the others stay in the frame's tile memory until the end, and tiles no
+// triangle touches are resolved straight from the clear values.
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -76,13 +80,20 @@ constexpr int kRowPadding = 16;           // lets kernels load/store whole vecto
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 
+// What became of a tile in this frame.
+enum TileState : uint8_t {
+  kUntouched = 0,  // no triangle: resolved from the clear values
+  kInFrame,        // drawn in its place in Tiles' memory, resolved after the last batch
+  kWritten,        // drawn once, in a worker's cache, and written to the framebuffer then
+};
+
 struct Tiles {
-  explicit Tiles(const Allocator* h) : color(h), depth(h), ids(h), touched(h) {}
+  explicit Tiles(const Allocator* h) : color(h), depth(h), ids(h), state(h) {}
   int size = 0, columns = 0, rows = 0, stride = 0;
   Scratch<uint32_t> color;
   Scratch<float> depth;
   Scratch<uint32_t> ids;
-  Scratch<uint8_t> touched;
+  Scratch<uint8_t> state;  // TileState
   size_t tileElements() const { return size_t(size) * stride; }
 };
 
@@ -111,9 +122,15 @@ int64_t nanosecondsSince(std::chrono::steady_clock::time_point start) {
 constexpr uint32_t kOwner = 1u << 31;
 constexpr uint16_t kNoRegion = 0xFFFF;  // a triangle to be clipped that gives nothing
 struct RegionRecords {  // a worker's record slots, and the draw of each
-  explicit RegionRecords(const Allocator* h) : records(h), draw(h) {}
+  explicit RegionRecords(const Allocator* h) : records(h), draw(h), color(h), depth(h), ids(h) {}
   Scratch<simd::TriangleSetup> records;
   Scratch<uint32_t> draw;
+  // One tile's memory, for a tile drawn only once in the frame: cleared, drawn and written to
+  // the framebuffer while it is in this worker's cache, instead of through the frame-sized
+  // tile memory (which a 1080p frame's 24 MiB takes out of every cache).
+  Scratch<uint32_t> color;
+  Scratch<float> depth;
+  Scratch<uint32_t> ids;
 };
 
 // What the cull kernel reads of a vertex, kept apart from what set-up reads (written by the
@@ -145,6 +162,27 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
   t.frame_width = fb.width;
   t.pixels_shaded = shaded;
   return t;
+}
+
+// A tile's colour (and depth) -> the caller's framebuffer, of any alignment and format: rows
+// are memcpy'd. A tile no triangle touched (drawn = false) gives the clear values.
+void writeTile(const simd::TileTarget& t, bool drawn, const FramebufferView& fb) {
+  const bool bgra = fb.format == PixelFormat::kBGRA8;
+  uint32_t row[256 + kRowPadding];
+  if (!drawn) std::fill_n(row, t.width, kClearColor);
+  for (int y = 0; y < t.height; ++y) {
+    float* depth = fb.depth ? depthRow(fb, t.y0 + y) + t.x0 : nullptr;
+    const uint32_t* src = drawn ? t.color + size_t(y) * t.stride : row;
+    if (drawn && bgra) {
+      for (int x = 0; x < t.width; ++x)
+        row[x] = (src[x] & 0xFF00FF00u) | ((src[x] >> 16) & 0xFFu) | ((src[x] & 0xFFu) << 16);
+      src = row;
+    }
+    std::memcpy(pixelAddress(fb, t.x0, t.y0 + y), src, size_t(t.width) * 4);
+    if (!depth) continue;
+    if (drawn) std::copy(t.depth + size_t(y) * t.stride, t.depth + size_t(y) * t.stride + t.width, depth);
+    else std::fill_n(depth, t.width, 1.0f);
+  }
 }
 
 }  // namespace
@@ -184,7 +222,7 @@ struct FastArena {
 
   size_t bytes() const {
     size_t n = scratchBytes(tiles.color) + scratchBytes(tiles.depth) + scratchBytes(tiles.ids) +
-               scratchBytes(tiles.touched) + scratchBytes(tile_shaded) + scratchBytes(bins) +
+               scratchBytes(tiles.state) + scratchBytes(tile_shaded) + scratchBytes(bins) +
                scratchBytes(regions) + scratchBytes(region_counts) + scratchBytes(busy) +
                scratchBytes(region_used) + scratchBytes(slots) + scratchBytes(free_slots) +
                scratchBytes(verts) + scratchBytes(vertex_records) + scratchBytes(screen) +
@@ -193,7 +231,9 @@ struct FastArena {
                scratchBytes(codes) + scratchBytes(views) + scratchBytes(params);
     for (const auto& bin : bins) n += scratchBytes(bin);
     for (const ChunkRegions& r : regions) n += scratchBytes(r.start) + scratchBytes(r.entries);
-    for (const RegionRecords& r : slots) n += scratchBytes(r.records) + scratchBytes(r.draw);
+    for (const RegionRecords& r : slots)
+      n += scratchBytes(r.records) + scratchBytes(r.draw) + scratchBytes(r.color) + scratchBytes(r.depth) +
+           scratchBytes(r.ids);
     return n;
   }
 };
@@ -215,7 +255,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   tiles.color.resize(tile_count * tiles.tileElements());
   tiles.depth.resize(tile_count * tiles.tileElements());
   tiles.ids.resize(tile_count * tiles.tileElements());
-  tiles.touched.assign(tile_count, 0);
+  tiles.state.assign(tile_count, kUntouched);
   arena.tile_shaded.assign(tile_count, 0);
 
   Scratch<simd::TextureView>& views = arena.views;
@@ -297,14 +337,24 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   for (size_t i = 0; i < arena.slots.size(); ++i) arena.free_slots.push_back(uint32_t(i));
   stats->stages.prepare_ms += clock.lap();
 
-  // Draws the tile's bin, whose entries index records[] and draw_of[].
-  auto drawTile = [&](size_t tile, const simd::TriangleSetup* records, const uint32_t* draw_of) {
-    const simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
-    if (!tiles.touched[tile]) {
+  // Draws the tile's bin, whose entries index records[] and draw_of[]. A tile drawn for the
+  // first time by its last draw of the frame (once_in: the drawing worker's slots) is drawn in
+  // that worker's own tile memory and written to the framebuffer at once; any other in its
+  // place in the frame's tile memory, which keeps it between draws.
+  auto drawTile = [&](size_t tile, const simd::TriangleSetup* records, const uint32_t* draw_of,
+                      RegionRecords* once_in) {
+    assert(tiles.state[tile] != kWritten && "a tile written out is never drawn again");
+    simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
+    const bool once = once_in && tiles.state[tile] == kUntouched;
+    if (once) {
+      target.color = once_in->color.data();
+      target.depth = once_in->depth.data();
+      target.ids = once_in->ids.data();
+    }
+    if (tiles.state[tile] == kUntouched) {
       std::fill_n(target.color, tiles.tileElements(), kClearColor);
       std::fill_n(target.depth, tiles.tileElements(), 1.0f);
       std::fill_n(target.ids, tiles.tileElements(), simd::kNoRecord);
-      tiles.touched[tile] = 1;
     }
     bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
     for (uint32_t r : bins[tile]) {
@@ -320,6 +370,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
     if (pending) kernels.resolve_tile(records, draw_of, params.data(), target);
     bins[tile].clear();
+    if (once) writeTile(target, true, fb);
+    tiles.state[tile] = once ? kWritten : kInFrame;
   };
 
   const int shift = __builtin_ctz(unsigned(tiles.size));
@@ -567,6 +619,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       stats->stages.setup_ms += clock.lap();
 
       // Sets up busy region k's triangles and draws its tiles, on one worker.
+      const bool last_batch = group_end == draws.size() && coded_first + batch == arena.chunks.size();
       std::atomic<int64_t> region_ns{0}, tile_ns{0};
       auto runRegion = [&](size_t k) {
         const auto begin = std::chrono::steady_clock::now();
@@ -584,17 +637,23 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           slots = &arena.slots[arena.free_slots.back()];
           arena.free_slots.pop_back();
         }
+        if (slots->color.size() != tiles.tileElements()) {  // a new tile size
+          slots->color.resize(tiles.tileElements());
+          slots->depth.resize(tiles.tileElements());
+          slots->ids.resize(tiles.tileElements());
+        }
         const int rx = int(r % region_columns), ry = int(r / region_columns);
         const int tx0 = rx * region_tiles, ty0 = ry * region_tiles;
         const int tx1 = std::min(tx0 + region_tiles, tiles.columns) - 1;
         const int ty1 = std::min(ty0 + region_tiles, tiles.rows) - 1;
         size_t used = 0;
-        auto flush = [&] {
+        // last: the region's last draw of the frame.
+        auto flush = [&](bool last) {
           const auto start = std::chrono::steady_clock::now();
           for (int ty = ty0; ty <= ty1; ++ty)
             for (int tx = tx0; tx <= tx1; ++tx) {
               const size_t tile = size_t(ty) * tiles.columns + tx;
-              if (!bins[tile].empty()) drawTile(tile, slots->records.data(), slots->draw.data());
+              if (!bins[tile].empty()) drawTile(tile, slots->records.data(), slots->draw.data(), last ? slots : nullptr);
             }
           used = 0;
           drawing_ns += nanosecondsSince(start);
@@ -616,7 +675,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
           for (uint32_t q = first; q < end; ++q) {
             const uint32_t entry = cr.entries[q], i = entry & ~kOwner;
-            if (used + setupSlots(codes[i]) > kRegionSlots) flush();
+            if (used + setupSlots(codes[i]) > kRegionSlots) flush(false);
             const size_t made = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i],
                                               &slots->records[used], entry & kOwner ? &counts : &elsewhere);
             for (size_t m = used; m < used + made; ++m) {
@@ -630,7 +689,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             used += made;
           }
         }
-        flush();
+        flush(last_batch);
         {
           std::lock_guard<std::mutex> lock(arena.slots_lock);
           arena.free_slots.push_back(uint32_t(slots - arena.slots.data()));
@@ -650,29 +709,13 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
 
   for (size_t tile = 0; tile < tile_count; ++tile) {
     stats->pixels_shaded += arena.tile_shaded[tile];
-    stats->tiles_touched += tiles.touched[tile];
+    stats->tiles_touched += tiles.state[tile] != kUntouched;
   }
 
-  // Resolve: tile memory -> the caller's framebuffer (any alignment: rows are memcpy'd).
-  const bool bgra = fb.format == PixelFormat::kBGRA8;
+  // Resolve: the tiles not written yet -> the caller's framebuffer.
   forEach(tile_count, 2, [&](size_t tile) {
-    const simd::TileTarget t = tileTarget(tiles, int(tile), fb, options, nullptr);
-    const bool touched = tiles.touched[tile];
-    uint32_t row[256 + kRowPadding];
-    if (!touched) std::fill_n(row, t.width, kClearColor);
-    for (int y = 0; y < t.height; ++y) {
-      float* depth = fb.depth ? depthRow(fb, t.y0 + y) + t.x0 : nullptr;
-      const uint32_t* src = touched ? t.color + size_t(y) * t.stride : row;
-      if (touched && bgra) {
-        for (int x = 0; x < t.width; ++x)
-          row[x] = (src[x] & 0xFF00FF00u) | ((src[x] >> 16) & 0xFFu) | ((src[x] & 0xFFu) << 16);
-        src = row;
-      }
-      std::memcpy(pixelAddress(fb, t.x0, t.y0 + y), src, size_t(t.width) * 4);
-      if (!depth) continue;
-      if (touched) std::copy(t.depth + size_t(y) * t.stride, t.depth + size_t(y) * t.stride + t.width, depth);
-      else std::fill_n(depth, t.width, 1.0f);
-    }
+    if (tiles.state[tile] == kWritten) return;
+    writeTile(tileTarget(tiles, int(tile), fb, options, nullptr), tiles.state[tile] == kInFrame, fb);
   });
   stats->stages.resolve_ms += clock.lap();
   return {};
