@@ -6,8 +6,9 @@
 //            three edge functions (RowIntervals: a division per edge per triangle, a few
 //            additions per edge per row); spans of N covered pixels then need no edge test
 //            at all. Any triangle, guard-band sized ones included.
-//   blocks : triangles at most N, N/2 or N/4 pixels wide run R = 1, 2 or 4 rows per vector,
-//            edge functions per lane in 32 bits (proven exact at the bounding box's corners).
+//   blocks : triangles at most N/2 or N/4 pixels wide run R = 2 or 4 rows per vector, wider
+//            ones (up to a few vectors) R = 1 row per vector, as many vectors as the box is
+//            wide; edge functions per lane in 32 bits (proven exact at the box's corners).
 //
 // Then the z plane per lane, clamped, LESS against the tile.
 #if defined(TESSERA_SIMD_COVERAGE_INL_H_) == defined(HWY_TARGET_TOGGLE)
@@ -188,12 +189,13 @@ HWY_INLINE void StoreBlock(D d, hn::Vec<D> v, T* p, size_t stride, int32_t rows)
 }
 
 #if HWY_MAX_BYTES >= 32  // blocks need at least 8 lanes
-// ---- blocks of R rows per vector, for triangles at most Lanes(d) / R pixels wide
+// ---- blocks of R rows per vector, W = Lanes(d) / R pixels wide
 // Small triangles fill few lanes of a row span (a 5-pixel-wide triangle leaves 11 of 16
 // AVX-512 lanes idle, on every row), so their coverage and depth run on blocks of R rows of
-// W = Lanes(d) / R pixels: lane i is pixel (x + i % W, y + i / W). Each pixel's values are
-// computed exactly as in the row walk, only several rows at once. With R = 1, a row a vector
-// wide, the edge functions per lane spare the row walk its six 64-bit divisions.
+// W pixels: lane i is pixel (x + i % W, y + i / W). Each pixel's values are computed exactly
+// as in the row walk, only several rows at once. With R = 1 (rows, W at a time across the
+// box) the edge functions per lane spare the row walk its six 64-bit divisions and its
+// per-row branches.
 
 // Walks triangle t's pixels inside the tile (x_lo..x_hi, y_lo..y_hi) in blocks of R rows:
 // coverage (counted when asked), depth, LESS. For each block with a lane that passes, calls

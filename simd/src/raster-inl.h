@@ -212,8 +212,8 @@ HWY_NOINLINE void RasterTriangle(const TriangleSetup& t, const DrawParams& p, co
 }
 
 #if HWY_MAX_BYTES >= 32
-// Deferred shading, first half, for triangles at most Lanes(d) / R pixels wide: blocks of R
-// rows. False when the triangle's edges need the row walk (see ForEachPassingBlock).
+// Deferred shading, first half: blocks of R rows of Lanes(d) / R pixels (R > 1: triangles at
+// most that wide). False when the triangle's edges need the row walk (see ForEachPassingBlock).
 template <size_t R, class D>
 HWY_NOINLINE bool VisibilityBlocks(D d, const TriangleSetup& t, uint32_t record, const TileTarget& tile,
                                    int32_t x_lo, int32_t y_lo, int32_t x_hi, int32_t y_hi) {
@@ -249,14 +249,17 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
     return;
   }
 #if HWY_MAX_BYTES >= 32
-  // Narrow triangles: several rows per vector. Up to a vector wide, one row per vector with
-  // the edge functions per lane, which spares the row walk's divisions.
+  // Narrow triangles: several rows per vector. Up to four vectors wide (a 64-pixel tile on
+  // AVX-512), one row per vector with the edge functions per lane: the row walk's divisions
+  // and its per-row branches on each edge cost more than testing the box's empty lanes
+  // (one thread: Duck, sphere 64 and Avocado 10-15 % faster than with the row walk above
+  // a vector wide; a limit of two vectors and of four tied).
   const int32_t n = int32_t(hn::Lanes(d)), width = x_hi - x_lo + 1;
 #if HWY_MAX_BYTES >= 64
   if (width <= n / 4 && VisibilityBlocks<4>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (width <= n / 2 && width > n / 4 && VisibilityBlocks<2>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
-  if (width <= n && width > n / 2 && VisibilityBlocks<1>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
+  if (width <= 4 * n && width > n / 2 && VisibilityBlocks<1>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (Narrow(t, tile)) VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
   else VisibilityTriangleWith(d, t, record, tile);
