@@ -54,7 +54,7 @@ constexpr FilterOverride kFile = FilterOverride::kFile, kNear = FilterOverride::
 const Golden kGolden[] = {
     {"demo_flat_srgb", Kind::kDemo, 0, 320, 180, kF, true, kFile, 0x840680385656536full, 0x6daa9c764409c816ull},
     {"demo_flat_linear", Kind::kDemo, 0, 320, 180, kF, false, kFile, 0xc85c3bfeab6070b3ull, 0x6daa9c764409c816ull},
-    {"demo_gouraud_srgb", Kind::kDemo, 0, 320, 180, kG, true, kFile, 0x4ad4271e830099a6ull, 0x6daa9c764409c816ull},
+    {"demo_gouraud_srgb", Kind::kDemo, 0, 320, 180, kG, true, kFile, 0x45dcd297f041a1e1ull, 0x6daa9c764409c816ull},
     {"demo_gouraud_linear", Kind::kDemo, 0, 320, 180, kG, false, kFile, 0x7eceb397f347631bull, 0x6daa9c764409c816ull},
     {"demo_phong_srgb", Kind::kDemo, 0, 320, 180, kP, true, kFile, 0xdaf2ffd5013c3396ull, 0x6daa9c764409c816ull},
     {"demo_phong_linear", Kind::kDemo, 0, 320, 180, kP, false, kFile, 0xc7b55a6209b712fbull, 0x6daa9c764409c816ull},

@@ -126,6 +126,36 @@ TEST(DetMath, PowEdgeCases) {
   EXPECT_EQ(simd::detPow(std::numeric_limits<float>::denorm_min(), 2.0f), 0.0f);
 }
 
+TEST(DetMath, PowOfWholeExponentsIsProducts) {
+  // Whole n in 1..128 go by repeated squaring: powers of two come out exact, and the cutoff
+  // (x^n under ~2^-100 gives 0) leaves no denormal result, the boundary being exact for 1/2.
+  for (int n = 1; n <= 99; ++n) EXPECT_EQ(simd::detPow(0.5f, float(n)), std::ldexp(1.0f, -n)) << n;
+  EXPECT_EQ(simd::powCutoff(100.0f), 0.5f);
+  EXPECT_EQ(simd::detPow(0.5f, 100.0f), 0.0f);
+  EXPECT_EQ(simd::detPow(std::nextafter(0.5f, 1.0f), 100.0f) > 0.0f, true);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> ux(0.0f, 1.0f);
+  for (int n = 1; n <= 128; ++n) {
+    ASSERT_TRUE(simd::powByProducts(float(n)));
+    for (int i = 0; i < 2000; ++i) {
+      const float x = ux(rng), got = simd::detPow(x, float(n));
+      ASSERT_TRUE(got == 0.0f || got >= 0x1p-102f) << x << "^" << n << " = " << got;
+      if (got == 0.0f) {
+        EXPECT_LT(std::pow(double(x), double(n)), 0x1p-99) << x << "^" << n;
+        continue;
+      }
+      const double want = std::pow(double(x), double(n));
+      EXPECT_LE(std::abs(got - want) / want, n * 0x1p-24) << x << "^" << n;
+    }
+  }
+  // Fractional, larger and smaller exponents keep log2/exp2.
+  for (float n : {0.5f, 2.4f, 32.5f, 129.0f, 256.0f}) {
+    EXPECT_FALSE(simd::powByProducts(n)) << n;
+    EXPECT_EQ(simd::detPow(0.3f, n), simd::detExp2(n * simd::detLog2(0.3f))) << n;
+  }
+  EXPECT_FALSE(simd::powByProducts(std::numeric_limits<float>::quiet_NaN()));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Colour tables
 

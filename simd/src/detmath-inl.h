@@ -9,6 +9,8 @@
 
 #include <hwy/highway.h>
 
+#include "tessera/simd/detmath.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
@@ -79,9 +81,28 @@ HWY_INLINE V Exp2(D d, V y) {
   return hn::IfThenElse(hn::RebindMask(d, hn::Gt(kb, hn::Set(di, 254))), inf, r);
 }
 
-// x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1 gives 1.
+// detPowProducts() per lane: n and cutoff are the same for every lane.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V PowProducts(D d, V x, int32_t n, float cutoff) {
+  V base = x, r = x;
+  bool started = false;
+  for (int32_t k = n;;) {
+    if (k & 1) {
+      r = started ? hn::Mul(r, base) : base;
+      started = true;
+    }
+    k >>= 1;
+    if (k == 0) break;
+    base = hn::Mul(base, base);
+  }
+  r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
+  return hn::IfThenElse(hn::Gt(x, hn::Set(d, cutoff)), r, hn::Zero(d));
+}
+
+// detPow() per lane: x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1 gives 1.
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V Pow(D d, V x, float n) {
+  if (powByProducts(n)) return PowProducts(d, x, static_cast<int32_t>(n), powCutoff(n));
   V r = Exp2(d, hn::Mul(hn::Set(d, n), Log2(d, x)));
   r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
   return hn::IfThenElse(hn::Gt(x, hn::Zero(d)), r, hn::Zero(d));

@@ -4,7 +4,8 @@
 // (DESIGN.md, numeric contract rule 4). These are written with add, sub, mul, div, floor-like
 // integer conversion and bit operations only, in one fixed order of operations, so the scalar
 // reference and every Highway target (which mirror these lines operation for operation) give
-// identical bits. Accuracy: log2 within ~2e-7 absolute, exp2 and pow within ~1e-6 relative.
+// identical bits. Accuracy: log2 within ~2e-7 absolute, exp2 and pow within ~1e-6 relative
+// (pow of whole exponents up to 128: within n * 2^-24).
 // Does not allocate; no state.
 #pragma once
 
@@ -70,8 +71,35 @@ inline float detExp2(float y) {
   return p * bitsToFloat(static_cast<uint32_t>(kb) << 23);
 }
 
+// Whole exponents 1..128 (a Phong shininess usually is one) are raised by repeated squaring:
+// exact IEEE products, six for n = 32 instead of log2 and exp2, and closer to the true power
+// (relative error below n * 2^-24). Bases under powCutoff(n), whose powers lie under about
+// 2^-100 (nothing in an 8-bit image), give 0, so that no product is ever denormal.
+inline bool powByProducts(float n) { return n >= 1.0f && n <= 128.0f && static_cast<float>(static_cast<int32_t>(n)) == n; }
+inline float powCutoff(float n) { return detExp2(-100.0f / n); }
+
+// x^n by products for n = powByProducts, cutoff = powCutoff(n): x <= cutoff (or NaN) gives
+// 0, x >= 1 gives 1. Squarings from the lowest bit of n up, the first set bit taking the base
+// itself: the order the vector twin follows.
+inline float detPowProducts(float x, int32_t n, float cutoff) {
+  if (!(x > cutoff)) return 0.0f;
+  if (!(x < 1.0f)) return 1.0f;
+  float base = x, r = x;
+  bool started = false;
+  for (int32_t k = n;;) {
+    if (k & 1) {
+      r = started ? r * base : base;
+      started = true;
+    }
+    k >>= 1;
+    if (k == 0) return r;
+    base = base * base;
+  }
+}
+
 // x^n for x in [0, 1] and n > 0 (the specular term). x <= 0 gives 0, x >= 1 gives 1.
 inline float detPow(float x, float n) {
+  if (powByProducts(n)) return detPowProducts(x, static_cast<int32_t>(n), powCutoff(n));
   if (!(x > 0.0f)) return 0.0f;
   if (!(x < 1.0f)) return 1.0f;
   return detExp2(n * detLog2(x));
