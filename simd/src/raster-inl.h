@@ -249,17 +249,17 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
     return;
   }
 #if HWY_MAX_BYTES >= 32
-  // Narrow triangles: several rows per vector. Up to four vectors wide (a 64-pixel tile on
-  // AVX-512), one row per vector with the edge functions per lane: the row walk's divisions
-  // and its per-row branches on each edge cost more than testing the box's empty lanes
-  // (one thread: Duck, sphere 64 and Avocado 10-15 % faster than with the row walk above
-  // a vector wide; a limit of two vectors and of four tied).
+  // Narrow triangles: several rows per vector. Up to two vectors wide, one row per vector
+  // with the edge functions per lane: there the row walk's divisions and its per-row branches
+  // on each edge cost more than testing the box's empty lanes (one thread: Duck, sphere 64
+  // and Avocado 6-16 % faster than with the row walk above a vector wide). Wider, the empty
+  // lanes cost more: with four vectors, tile-sized triangles took 1.8x as long.
   const int32_t n = int32_t(hn::Lanes(d)), width = x_hi - x_lo + 1;
 #if HWY_MAX_BYTES >= 64
   if (width <= n / 4 && VisibilityBlocks<4>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (width <= n / 2 && width > n / 4 && VisibilityBlocks<2>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
-  if (width <= 4 * n && width > n / 2 && VisibilityBlocks<1>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
+  if (width <= 2 * n && width > n / 2 && VisibilityBlocks<1>(d, t, record, tile, x_lo, y_lo, x_hi, y_hi)) return;
 #endif
   if (Narrow(t, tile)) VisibilityTriangleWith(hn::CappedTag<float, 4>(), t, record, tile);
   else VisibilityTriangleWith(d, t, record, tile);
