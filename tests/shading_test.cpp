@@ -132,7 +132,7 @@ TEST(DetMath, PowOfWholeExponentsIsProducts) {
   for (int n = 1; n <= 99; ++n) EXPECT_EQ(simd::detPow(0.5f, float(n)), std::ldexp(1.0f, -n)) << n;
   EXPECT_EQ(simd::powCutoff(100.0f), 0.5f);
   EXPECT_EQ(simd::detPow(0.5f, 100.0f), 0.0f);
-  EXPECT_EQ(simd::detPow(std::nextafter(0.5f, 1.0f), 100.0f) > 0.0f, true);
+  EXPECT_GT(simd::detPow(std::nextafter(0.5f, 1.0f), 100.0f), 0.0f);
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> ux(0.0f, 1.0f);
   for (int n = 1; n <= 128; ++n) {
