@@ -35,8 +35,11 @@
 //   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
 //                                         mesh1.5 (1.5-pixel cells: half cover no pixel
 //                                         centre), mesh4 (4-pixel cells); twin: cullTriangle()
+//   Kernel/setup/planes/<TARGET|twin>     setup_planes of the vertex set's grid triangles from
+//                                         their set-up records (Phong, uv0: ten planes each);
+//                                         twin: setupPlanes(); items: triangles
 //
-//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|vertex|cull)/'
+//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|vertex|cull|setup)/'
 //                             --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cmath>
@@ -422,6 +425,48 @@ void vertexRecordsBenchmark(benchmark::State& state, const Kernels* kernels) {
   label(state, kernels, int64_t(n));
 }
 
+// Set-up planes: the planes of the triangles of the vertex set's grid (rows of 64 vertices,
+// two triangles per cell) from the set-up records the fast path reads with Phong shading and
+// uv0 (8 varyings: ten planes per triangle). Items: triangles.
+void setupPlanesBenchmark(benchmark::State& state, const Kernels* kernels) {
+  namespace pl = tessera::pipeline;
+  const std::unique_ptr<VertexSet> s = vertexSet(true);
+  s->draw.texture = 0;
+  const pl::VaryingList list = pl::varyingList(pl::varyingMask(s->frame, s->draw));
+  const size_t n = s->prim.positions.size(), words = simd::kSetupHead + list.count;
+  std::vector<float> records(n * words + simd::kSetupPlanesOverread);
+  std::vector<uint32_t> screen(3 * n);
+  pl::transformToRecords(s->frame, s->draw, 0, n, list, records.data(), screen.data(), simd::bestKernels());
+  struct Tri {
+    const float* v[3];
+    simd::PlaneDeltas g;
+  };
+  std::vector<Tri> tris;
+  constexpr size_t kRow = 64;
+  for (size_t a = 0; a + kRow + 1 < n; ++a) {
+    if (a % kRow == kRow - 1) continue;
+    const size_t corners[2][3] = {{a, a + kRow, a + 1}, {a + 1, a + kRow, a + kRow + 1}};
+    for (const auto& c : corners) {
+      Tri t;
+      for (int i = 0; i < 3; ++i) t.v[i] = records.data() + c[i] * words;
+      auto at = [&](int i, int xy) { return float(int32_t(screen[3 * c[i] + size_t(xy)])) / 256.0f; };
+      t.g = {at(1, 0) - at(0, 0), at(1, 1) - at(0, 1), at(2, 0) - at(0, 0), at(2, 1) - at(0, 1), 1.0f / 4096.0f};
+      tris.push_back(t);
+    }
+  }
+  std::vector<simd::TriangleSetup> out(64);
+  for (auto _ : state) {
+    for (size_t i = 0; i < tris.size(); ++i) {
+      simd::TriangleSetup* t = &out[i % out.size()];
+      if (kernels) kernels->setup_planes(tris[i].v, list.slots, list.count, tris[i].g, t);
+      else simd::setupPlanes(tris[i].v, list.slots, list.count, tris[i].g, t);
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  label(state, kernels, int64_t(tris.size()));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Registration: every variant on every target this CPU runs, then its twin.
 
@@ -468,6 +513,7 @@ void registerFamily(const std::string& family, const std::string& variant, const
     registerFamily("vertex", attributes ? "phong" : "bare",
                    [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
   registerFamily("vertex", "records", vertexRecordsBenchmark);
+  registerFamily("setup", "planes", setupPlanesBenchmark);
   return true;
 }();
 

@@ -39,6 +39,7 @@
 #include <cinttypes>
 #include <iterator>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -453,6 +454,72 @@ TEST_P(Kernels, CullMatchesScalar) {
   EXPECT_GT(outside_one_plane, 100);
   EXPECT_GT(tiny_kept, 100);
   EXPECT_GT(tiny_dropped, 100);
+}
+
+// ---- set-up planes (setup.h): setup_planes against setupPlanes()
+
+TEST_P(Kernels, SetupPlanesMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  ASSERT_NE(kernels->setup_planes, nullptr);
+  Gen g(97531);
+  int in_one_copy = 0, slot_by_slot = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    // The varyings: any ascending slots, often the leading ones (the kernel's one-copy case).
+    const uint32_t count = g.below(simd::kMaxSetupSlots + 1);
+    uint8_t slots[simd::kMaxSetupSlots];
+    if (g.chance(0.5f)) {
+      for (uint32_t i = 0; i < count; ++i) slots[i] = uint8_t(i);
+    } else {
+      std::vector<uint8_t> all(simd::kVaryingCount);
+      for (size_t i = 0; i < all.size(); ++i) all[i] = uint8_t(i);
+      std::shuffle(all.begin(), all.end(), g.rng);
+      std::sort(all.begin(), all.begin() + count);
+      std::copy(all.begin(), all.begin() + count, slots);
+    }
+    const bool one_copy = count == 0 || slots[count - 1] == count - 1;
+    ++(one_copy ? in_one_copy : slot_by_slot);
+    // Three records of an array of them (stride kSetupHead + count), the last one sometimes
+    // the array's last, followed by no more than the padding the kernel may read.
+    const size_t stride = simd::kSetupHead + count, records = 3 + g.below(4);
+    std::vector<float> words(records * stride + simd::kSetupPlanesOverread);
+    const float scale = g.pick({1e-3f, 1.0f, 1e3f, 1e6f});
+    for (float& w : words) w = g.chance(0.03f) ? specialFloat(g) : g.in(-scale, scale);
+    const float* v[3];
+    for (int i = 0; i < 3; ++i)
+      v[i] = words.data() + (i == 2 && g.chance(0.5f) ? records - 1 : g.below(uint32_t(records))) * stride;
+    simd::PlaneDeltas d{g.in(-300.0f, 300.0f), g.in(-300.0f, 300.0f), g.in(-300.0f, 300.0f),
+                        g.in(-300.0f, 300.0f), 65536.0f / g.in(1.0f, 1e9f)};
+    if (g.chance(0.05f)) d.dx1 = specialFloat(g);
+    if (g.chance(0.05f)) d.inv_area = specialFloat(g);
+    simd::TriangleSetup want, got;
+    std::memset(&want, 0xA5, sizeof want);
+    std::memset(&got, 0xA5, sizeof got);
+    simd::setupPlanes(v, slots, count, d, &want);
+    kernels->setup_planes(v, slots, count, d, &got);
+    // Planes the draw does not set up, among the first kSetupPlanesWritten, may hold anything.
+    std::vector<bool> free_plane(2 + simd::kVaryingCount, false);
+    for (size_t p = 2; p < simd::kSetupPlanesWritten; ++p) free_plane[p] = true;
+    for (uint32_t i = 0; i < count; ++i) free_plane[2 + slots[i]] = false;
+    const size_t first_plane_word = offsetof(simd::TriangleSetup, z) / 4;
+    // Word by word: the same bits, but for NaNs of either payload where both made a NaN (a
+    // NaN input's payload may pass through either operand of a product).
+    uint32_t a[sizeof want / 4], b[sizeof got / 4];
+    std::memcpy(a, &want, sizeof a);
+    std::memcpy(b, &got, sizeof b);
+    for (size_t i = 0; i < sizeof a / 4; ++i) {
+      const size_t plane = (i - first_plane_word) / 3;
+      if (i >= first_plane_word && plane < free_plane.size() && free_plane[plane]) continue;
+      float fa, fb;
+      std::memcpy(&fa, &a[i], 4);
+      std::memcpy(&fb, &b[i], 4);
+      ASSERT_TRUE(a[i] == b[i] || (std::isnan(fa) && std::isnan(fb)))
+          << "trial " << trial << ": word " << i << " of the setup is 0x" << std::hex << b[i] << ", want 0x" << a[i]
+          << std::dec << " (" << count << " varyings, " << (one_copy ? "leading slots" : "scattered slots") << ")";
+    }
+  }
+  EXPECT_GT(in_one_copy, 1000);
+  EXPECT_GT(slot_by_slot, 1000);
 }
 
 // ---- coverage

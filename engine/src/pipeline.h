@@ -203,9 +203,12 @@ inline bool setupFromRecords(const Frame& frame) {
 // it covers no pixel centre (tested exactly when its box has at most 2x2 centres), is
 // degenerate, or is culled as back-facing.
 // flat_ds is not filled (see faceLighting). covers_a_centre: the caller knows it covers one
-// (cull_triangles said so), which skips the test.
+// (cull_triangles said so), which skips the test. With kernels, the planes are set up by
+// their setup_planes (the same bits), which may read simd::kSetupPlanesOverread words past
+// each record.
 bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
-                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre = false);
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre = false,
+                   const simd::Kernels* kernels = nullptr);
 // The same from full vertices.
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, const VaryingList& list,
@@ -234,8 +237,10 @@ inline size_t setupSlots(uint8_t code) {
 // A draw's transformed vertices as set-up reads them: vertex first_vertex + i (a window
 // holding every vertex the triangles use) is full[i], or, without full vertices, the set-up
 // record at records + i * stride (kSetupHead + varyingList().count words; see
-// setupFromRecords). A triangle to be clipped then has its three vertices transformed again
-// with `kernels`, which gives the bytes the full vertices would have held.
+// setupFromRecords; the records are followed by simd::kSetupPlanesOverread readable words).
+// A triangle to be clipped then has its three vertices transformed again with `kernels`,
+// which gives the bytes the full vertices would have held; the others have their planes set
+// up by kernels->setup_planes.
 struct SetupVertices {
   const ClipVertex* full = nullptr;
   const float* records = nullptr;

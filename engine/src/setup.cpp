@@ -19,12 +19,6 @@ int32_t snap(float v) {
   return int32_t((d + 6755399441055744.0) - 6755399441055744.0);  // 1.5 * 2^52
 }
 
-// Plane through (0,0,a0), (dx1,dy1,a0+da1), (dx2,dy2,a0+da2) in pixels relative to vertex 0.
-Plane makePlane(float a0, float da1, float da2, float dx1, float dy1, float dx2, float dy2,
-                float inv_area) {
-  return {a0, (da1 * dy2 - da2 * dy1) * inv_area, (da2 * dx1 - da1 * dx2) * inv_area};
-}
-
 }  // namespace
 
 void projectVertex(const Frame& f, ClipVertex* v) {
@@ -69,7 +63,8 @@ void setupRecord(const ClipVertex& v, const VaryingList& list, float* out) {
 }
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
-                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre) {
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre,
+                   const simd::Kernels* kernels) {
   int32_t x[3], y[3];
   const float* r[3] = {a, b, c};
   for (int i = 0; i < 3; ++i) {
@@ -80,20 +75,15 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const f
   if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
   if (!covers_a_centre && simd::missesEveryCentre(*out)) return false;
   TriangleSetup& t = *out;
-  const float* v[3] = {a, swapped ? c : b, swapped ? b : c};
+  const float* const v[3] = {a, swapped ? c : b, swapped ? b : c};
   const float scale = 1.0f / 256.0f;
   t.origin_x = float(t.x[0]) * scale;
   t.origin_y = float(t.y[0]) * scale;
-  const float dx1 = float(t.x[1] - t.x[0]) * scale, dy1 = float(t.y[1] - t.y[0]) * scale;
-  const float dx2 = float(t.x[2] - t.x[0]) * scale, dy2 = float(t.y[2] - t.y[0]) * scale;
-  const float inv_area = 65536.0f / float(t.area2);
-  auto plane = [&](size_t w) {  // of the records' word w
-    const float a0 = v[0][w], a1 = v[1][w], a2 = v[2][w];
-    return makePlane(a0, a1 - a0, a2 - a0, dx1, dy1, dx2, dy2, inv_area);
-  };
-  t.z = plane(2);
-  t.inv_w = plane(3);
-  for (uint32_t k = 0; k < list.count; ++k) t.attr[list.slots[k]] = plane(simd::kSetupHead + k);  // varying / w
+  const simd::PlaneDeltas g = {float(t.x[1] - t.x[0]) * scale, float(t.y[1] - t.y[0]) * scale,
+                               float(t.x[2] - t.x[0]) * scale, float(t.y[2] - t.y[0]) * scale,
+                               65536.0f / float(t.area2)};
+  if (kernels) kernels->setup_planes(v, list.slots, list.count, g, &t);
+  else simd::setupPlanes(v, list.slots, list.count, g, &t);  // z, 1/w, varying / w
   return true;
 }
 
@@ -122,7 +112,8 @@ size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& 
   if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
     const float* r = verts.records;
     const size_t s = verts.stride;
-    const bool drawn = setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, out, true);
+    const bool drawn =
+        setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, out, true, verts.kernels);
     ++(drawn ? counts->drawn : counts->culled);
     return drawn ? 1 : 0;
   }

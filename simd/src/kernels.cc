@@ -8,6 +8,7 @@
 
 #include "cull-inl.h"
 #include "raster-inl.h"
+#include "setup-inl.h"
 #include "tessera/simd/dispatch.h"
 #include "vertex-inl.h"
 
@@ -54,6 +55,7 @@ HWY_EXPORT(RasterTriangle);
 HWY_EXPORT(VisibilityTriangle);
 HWY_EXPORT(ResolveTile);
 HWY_EXPORT(CullTriangles);
+HWY_EXPORT(SetupPlanes);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
 HWY_EXPORT(ShadeArray);
@@ -88,6 +90,7 @@ struct Table {
       k.visibility_triangle = HWY_DISPATCH_TABLE(VisibilityTriangle)[i];
       k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
       k.cull_triangles = HWY_DISPATCH_TABLE(CullTriangles)[i];
+      k.setup_planes = HWY_DISPATCH_TABLE(SetupPlanes)[i];
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
@@ -96,8 +99,8 @@ struct Table {
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.interpolate_row ||
-          !k.sample_array || !k.shade_array || !k.transform_vertices || !k.compiled_target)
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes ||
+          !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.compiled_target)
         continue;
       by_bit[bit] = k;
       present[bit] = true;

@@ -37,6 +37,11 @@ struct Kernels {
   // when kept (kCullSetup), anything else otherwise.
   void (*cull_triangles)(const uint32_t* indices, size_t count, const ScreenVertices& v,
                          const CullParams& p, uint8_t* codes, CullBox* boxes);
+  // The planes of one set-up triangle: setupPlanes() of setup.h, the same bits (the words of
+  // a record in vector lanes). May read kSetupPlanesOverread words past each record, and
+  // write unused planes among the first kSetupPlanesWritten.
+  void (*setup_planes)(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
+                       const PlaneDeltas& g, TriangleSetup* t);
   // Array forms of the kernel families, for tests and benchmarks against their scalar twins
   // (contracts and twins in arrays.h). Each runs the code the tile kernels above run; the
   // coverage family's array form is visibility_triangle itself.

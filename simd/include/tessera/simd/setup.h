@@ -3,7 +3,8 @@
 // (missesEveryCentre) — and the batch form the
 // fast path runs first (Kernels::cull_triangles): most triangles of a dense mesh are
 // dropped there, in vectors, before the scalar set-up (engine/src/setup.cpp) sees them.
-// The planes are left to that scalar set-up.
+// Then the float half, the planes (setupPlanes), which the fast path runs as the kernel
+// Kernels::setup_planes.
 #pragma once
 
 #include <algorithm>
@@ -96,6 +97,41 @@ inline bool missesEveryCentre(const TriangleSetup& t) {
                 edgeValue(t, 2, cx, cy) >= 0;
     }
   return !covers;
+}
+
+// ---- planes: the float half of set-up, after setupEdges
+
+// Vertices 1 and 2 of a set-up triangle relative to vertex 0, in pixels, and 65536 / area2:
+// what every plane of the triangle is made from.
+struct PlaneDeltas {
+  float dx1, dy1, dx2, dy2, inv_area;
+};
+
+// The plane through (0, 0, a0), (dx1, dy1, a0 + da1), (dx2, dy2, a0 + da2).
+inline Plane makePlane(float a0, float da1, float da2, const PlaneDeltas& g) {
+  return {a0, (da1 * g.dy2 - da2 * g.dy1) * g.inv_area, (da2 * g.dx1 - da1 * g.dx2) * g.inv_area};
+}
+
+// Words a set-up record may be read past its last word by setup_planes (its vector loads):
+// arrays of records end with this many readable floats.
+inline constexpr size_t kSetupPlanesOverread = 64;
+
+// Planes from t.z on that setup_planes may write: z, inv_w and attr[0 .. 13] (the vector
+// stores; any target of up to 16 lanes writes at most 16 for kMaxSetupSlots varyings).
+inline constexpr size_t kSetupPlanesWritten = 16;
+
+// The planes of triangle t from the set-up records (vertex.h) of its vertices, v[0..2] in t's
+// vertex order: t.z and t.inv_w from words 2 and 3 (z, q), t.attr[slots[k]] from word
+// kSetupHead + k for k < count (count <= kMaxSetupSlots, slots ascending). The scalar twin
+// of setup_planes, which also leaves the other planes of the first kSetupPlanesWritten
+// unspecified (no kernel reads a varying its draw does not set up); nothing else of t is
+// written.
+inline void setupPlanes(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
+                        const PlaneDeltas& g, TriangleSetup* t) {
+  auto plane = [&](size_t w) { return makePlane(v[0][w], v[1][w] - v[0][w], v[2][w] - v[0][w], g); };
+  t->z = plane(2);
+  t->inv_w = plane(3);
+  for (uint32_t k = 0; k < count; ++k) t->attr[slots[k]] = plane(kSetupHead + k);
 }
 
 // The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles;
