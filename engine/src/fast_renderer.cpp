@@ -77,6 +77,8 @@ constexpr size_t kIndexBlock = 1 << 18;   // indices checked by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
+constexpr uint32_t kIndicesAhead = 16;    // set-up prefetches (region entries ahead)
+constexpr uint32_t kRecordsAhead = 8;
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 
@@ -673,8 +675,22 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           VaryingList list;
           chunkVertices(chunk, &verts, &list);
           const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
+          const uint32_t* indices = draw.prim->indices.data() + 3 * chunk.first;
           for (uint32_t q = first; q < end; ++q) {
             const uint32_t entry = cr.entries[q], i = entry & ~kOwner;
+            // The batch's indices and vertex records have left the cache since the cull read
+            // them (a region takes a scattered few of each chunk, which the hardware does not
+            // predict): the indices of the entry kIndicesAhead on, and the records of the one
+            // kRecordsAhead on, whose indices came in by now, are fetched while this one is set up.
+            if (verts.records) {
+              if (q + kIndicesAhead < end)
+                __builtin_prefetch(indices + 3 * (cr.entries[q + kIndicesAhead] & ~kOwner));
+              if (q + kRecordsAhead < end) {
+                const uint32_t* ahead = indices + 3 * (cr.entries[q + kRecordsAhead] & ~kOwner);
+                for (int c = 0; c < 3; ++c)
+                  __builtin_prefetch(verts.records + (ahead[c] - verts.first_vertex) * verts.stride);
+              }
+            }
             if (used + setupSlots(codes[i]) > kRegionSlots) flush(false);
             const size_t made = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i],
                                               &slots->records[used], entry & kOwner ? &counts : &elsewhere);
