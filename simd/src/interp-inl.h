@@ -4,7 +4,8 @@
 //
 // A span's triangle data comes either from one triangle for every lane (UniformTri:
 // broadcasts) or from each lane's own triangle (deferred shading): SelectedTri when the
-// span has a few triangles (broadcasts and blends), GatheredTri otherwise (gathers).
+// span has a few triangles (broadcasts and blends), GatheredTri otherwise (gathers), or on
+// AVX-512 TransposedTri (loads and shuffles).
 #if defined(TESSERA_SIMD_INTERP_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_INTERP_INL_H_
 #undef TESSERA_SIMD_INTERP_INL_H_
@@ -103,6 +104,57 @@ struct SelectedTri {
     return hn::RebindMask(d, hn::Not(hn::Eq(v, hn::Zero(di))));
   }
 };
+
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+// Each lane its own triangle among many (deferred shading, blocks crossing several triangle
+// edges), AVX-512: the words kOffOriginX .. + 31 of the lanes' records — origin, z, 1/w and
+// the planes of varyings 0..7, all that Phong shading with one uv set reads — loaded as two
+// vectors per lane and transposed into one vector per word (64 shuffles per 16 words), where
+// a gather per word loads 16 elements. Other words are gathered. The same values either way.
+template <class D>
+struct TransposedTri {
+  static_assert(hn::MaxLanes(D()) == 16, "16 lanes of 32 bits");
+  static constexpr size_t kFirst = kOffOriginX, kWords = 32;
+  GatheredTri<D> gathered;
+  HWY_ALIGN float word[kWords][16];
+  // records: the batch's records; ids: each lane's record (a valid index in every lane).
+  HWY_INLINE TransposedTri(const float* records, hn::Vec<hn::RebindToSigned<D>> ids) {
+    const hn::RebindToSigned<D> di;
+    gathered = {records, hn::Mul(ids, hn::Set(di, int32_t(kRecordFloats)))};
+    HWY_ALIGN int32_t lane_id[16];
+    hn::Store(ids, di, lane_id);
+    for (size_t half = 0; half < 2; ++half) {
+      __m512 r[16], t[16];
+      for (int i = 0; i < 16; ++i) r[i] = _mm512_loadu_ps(records + size_t(lane_id[i]) * kRecordFloats + kFirst + 16 * half);
+      // Pairs of rows, then of pairs (within 128-bit blocks), then blocks across rows.
+      for (int i = 0; i < 16; i += 2) {
+        t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+        t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+      }
+      for (int i = 0; i < 16; i += 4) {  // columns {0,4,8,12}+c of rows i..i+3 in r[i + c]
+        auto pd = [](__m512 v) { return _mm512_castps_pd(v); };
+        r[i] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[i]), pd(t[i + 2])));
+        r[i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[i]), pd(t[i + 2])));
+        r[i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[i + 1]), pd(t[i + 3])));
+        r[i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[i + 1]), pd(t[i + 3])));
+      }
+      for (int g = 0; g < 16; g += 8)  // rows g..g+7: columns c and c + 8 in t[g + c], t[g + 4 + c]
+        for (int c = 0; c < 4; ++c) {
+          t[g + c] = _mm512_shuffle_f32x4(r[g + c], r[g + 4 + c], 0x88);
+          t[g + 4 + c] = _mm512_shuffle_f32x4(r[g + c], r[g + 4 + c], 0xDD);
+        }
+      for (int c = 0; c < 8; ++c) {  // column c and c + 8, all 16 rows
+        _mm512_store_ps(word[16 * half + size_t(c)], _mm512_shuffle_f32x4(t[c], t[8 + c], 0x88));
+        _mm512_store_ps(word[16 * half + size_t(c) + 8], _mm512_shuffle_f32x4(t[c], t[8 + c], 0xDD));
+      }
+    }
+  }
+  HWY_INLINE hn::Vec<D> at(D d, size_t offset) const {
+    return offset - kFirst < kWords ? hn::Load(d, word[offset - kFirst]) : gathered.at(d, offset);
+  }
+  HWY_INLINE hn::Mask<D> backFacing(D d) const { return gathered.backFacing(d); }
+};
+#endif
 
 // evalPlane() per lane: (a0 + dadx * dx) + dady * dy.
 template <class D, class Tri>

@@ -265,6 +265,17 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
   else VisibilityTriangleWith(d, t, record, tile);
 }
 
+// Blocks of more distinct triangles than this (of one draw) take their planes from gathers,
+// or on AVX-512 from the lanes' records transposed; up to it, from broadcasts and blends.
+#undef TESSERA_TRANSPOSED_TRI  // (this file is compiled once per target)
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+#define TESSERA_TRANSPOSED_TRI 1
+constexpr int kMostSelected = 4;
+#else
+#define TESSERA_TRANSPOSED_TRI 0
+constexpr int kMostSelected = SelectedTri<hn::ScalableTag<float>>::kMax;
+#endif
+
 // Shades every pixel with a recorded triangle, in BlockShape blocks (square ones hold fewer
 // triangle edges than rows do: in dense meshes, more blocks of one triangle, fewer distinct
 // triangles in the others). Full vectors across triangle boundaries: lanes take their own
@@ -323,7 +334,9 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
       } else {
         const bool quads = quadsOfOne(ids, todo);
         const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
+#if !TESSERA_TRANSPOSED_TRI
         const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
+#endif
         while (!hn::AllFalse(d, todo)) {
           const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
           const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
@@ -332,15 +345,24 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
           // Either way a lane's quad pixels of the same triangle were evaluated with it.
           SelectedTri<decltype(d)> few;
           MF rest = here;
-          while (!hn::AllFalse(d, rest) && few.count < SelectedTri<decltype(d)>::kMax) {
+          while (!hn::AllFalse(d, rest) && few.count < kMostSelected) {
             const uint32_t id = hn::ExtractLane(ids, size_t(hn::FindFirstTrue(d, rest)));
             const MF mine = hn::RebindMask(d, hn::Eq(ids, hn::Set(du, id)));
             few.record[few.count] = base + size_t(id) * kRecordFloats;
             few.lanes[few.count++] = mine;
             rest = hn::AndNot(mine, rest);
           }
-          const MF keep = hn::AllFalse(d, rest) ? ShadeMixedSpan(d, few, params[k], px, py, here, color, &rgba, quads)
-                                                : ShadeMixedSpan(d, tri, params[k], px, py, here, color, &rgba, quads);
+          MF keep;
+          if (hn::AllFalse(d, rest)) {
+            keep = ShadeMixedSpan(d, few, params[k], px, py, here, color, &rgba, quads);
+          } else {
+#if TESSERA_TRANSPOSED_TRI
+            keep = ShadeMixedSpan(d, TransposedTri<decltype(d)>(base, safe), params[k], px, py, here, color, &rgba,
+                                  quads);
+#else
+            keep = ShadeMixedSpan(d, tri, params[k], px, py, here, color, &rgba, quads);
+#endif
+          }
           color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
           todo = hn::AndNot(here, todo);
         }
