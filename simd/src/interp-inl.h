@@ -125,7 +125,8 @@ struct TransposedTri {
     hn::Store(ids, di, lane_id);
     for (size_t half = 0; half < 2; ++half) {
       __m512 r[16], t[16];
-      for (int i = 0; i < 16; ++i) r[i] = _mm512_loadu_ps(records + size_t(lane_id[i]) * kRecordFloats + kFirst + 16 * half);
+      for (int i = 0; i < 16; ++i)
+        r[i] = _mm512_loadu_ps(records + size_t(lane_id[i]) * kRecordFloats + kFirst + 16 * half);
       // Pairs of rows, then of pairs (within 128-bit blocks), then blocks across rows.
       for (int i = 0; i < 16; i += 2) {
         t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);

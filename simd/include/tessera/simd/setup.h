@@ -122,10 +122,9 @@ inline constexpr size_t kSetupPlanesWritten = 16;
 
 // The planes of triangle t from the set-up records (vertex.h) of its vertices, v[0..2] in t's
 // vertex order: t.z and t.inv_w from words 2 and 3 (z, q), t.attr[slots[k]] from word
-// kSetupHead + k for k < count (count <= kMaxSetupSlots, slots ascending). The scalar twin
-// of setup_planes, which also leaves the other planes of the first kSetupPlanesWritten
-// unspecified (no kernel reads a varying its draw does not set up); nothing else of t is
-// written.
+// kSetupHead + k for k < count (count <= kMaxSetupSlots, slots ascending); nothing else of
+// t is written. The scalar twin of setup_planes, which may also overwrite the other planes
+// among the first kSetupPlanesWritten (no kernel reads a varying its draw does not set up).
 inline void setupPlanes(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
                         const PlaneDeltas& g, TriangleSetup* t) {
   auto plane = [&](size_t w) { return makePlane(v[0][w], v[1][w] - v[0][w], v[2][w] - v[0][w], g); };
