@@ -89,7 +89,7 @@ struct GatheredTri {
 // a few broadcasts and blends cost less than one gather.
 template <class D>
 struct SelectedTri {
-  static constexpr int kMax = 8;  // more distinct triangles than this: GatheredTri
+  static constexpr int kMax = 8;  // at most (ResolveTile's kMostSelected: 4 on AVX-512)
   const float* record[kMax];
   hn::Mask<D> lanes[kMax];  // lanes[j] of triangle j; lanes[0] unused (it fills every lane)
   int count = 0;

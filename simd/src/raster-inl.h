@@ -341,8 +341,9 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
           const int32_t k = hn::ExtractLane(draw, size_t(hn::FindFirstTrue(d, todo)));
           const MF here = hn::And(hn::RebindMask(d, hn::Eq(draw, hn::Set(di, k))), todo);
           VU rgba;
-          // The distinct triangles of this draw's lanes: a few are selected, more gathered.
-          // Either way a lane's quad pixels of the same triangle were evaluated with it.
+          // The distinct triangles of this draw's lanes: a few are selected, more gathered (on
+          // AVX-512 transposed). Either way a lane's quad pixels of the same triangle were
+          // evaluated with it.
           SelectedTri<decltype(d)> few;
           MF rest = here;
           while (!hn::AllFalse(d, rest) && few.count < kMostSelected) {
