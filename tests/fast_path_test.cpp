@@ -15,7 +15,7 @@
 //   RandomScenes/*      seeded random scenes: clipped, tiny, huge (+-1e7), overlapping and
 //                       degenerate triangles, random textures/samplers/alpha modes/cameras/lights.
 //                       TESSERA_RANDOM_SEED=<n> runs that one seed only.
-//   LargeFrames.*       1921x1081 and 1920x1080 frames.
+//   LargeFrames.*       1921x1081 and 1920x1080 frames (streamed rows; BGRA8 at an odd byte).
 //   Coverage.*          RenderOptions::coverage_count arrays of both paths.
 //
 // The same file builds fast_path_test (default label) and fast_path_long_test
@@ -414,16 +414,22 @@ TEST_P(ProceduralFrames, FastEqualsReference) {
 INSTANTIATE_TEST_SUITE_P(Scenes, ProceduralFrames, ::testing::ValuesIn(kProcedural),
                          [](const ::testing::TestParamInfo<Procedural>& i) { return std::string(i.param.name); });
 
-// Full-size frames: many tiles, odd sizes (partial tiles on the right and bottom edges).
+// Full-size frames: many tiles, odd sizes (partial tiles on the right and bottom edges). They
+// are written by streaming stores (store.h): rows starting anywhere in a line (1921 wide), on
+// line boundaries (1920), and at an odd byte (never streamed), BGRA8 and padded.
 TEST(LargeFrames, FastEqualsReference) {
   const std::vector<Isa> isas = availableIsas();
   Checker checker;
+  Target odd{1920, 1080, PixelFormat::kBGRA8};
+  odd.color_pad = 12, odd.depth_pad = 8, odd.color_offset = 1;
+  const Target bgra{1920, 1080, PixelFormat::kBGRA8};
   const struct {
     const Procedural* scene;
     Shading shading;
     Target target;
   } cases[] = {{&kProcedural[0], Shading::kPhong, {1921, 1081}},
-               {&kProcedural[4], Shading::kGouraud, {1920, 1080}}};
+               {&kProcedural[4], Shading::kGouraud, bgra},
+               {&kProcedural[1], Shading::kPhong, odd}};
   for (const auto& c : cases) {
     const SceneAndCamera s = makeProcedural(*c.scene, true);
     RenderOptions o;

@@ -31,6 +31,9 @@
 //                                         normals, the eye or a light on the surface, sRGB and
 //                                         linear encoding; every entry of the sRGB encode
 //                                         table and its rounding boundaries
+//   Targets/Kernels.StoreRowMatchesTwin   store_row == storeRowTwin: the row's bytes, none
+//                                         outside it, every byte alignment of the destination,
+//                                         lengths 0..300 words, R/B swap, streamed or not
 //   RenderIsa.*                           render() with each Isa value
 #include <gtest/gtest.h>
 
@@ -520,6 +523,38 @@ TEST_P(Kernels, SetupPlanesMatchesScalar) {
   }
   EXPECT_GT(in_one_copy, 1000);
   EXPECT_GT(slot_by_slot, 1000);
+}
+
+// ---- framebuffer rows
+
+TEST_P(Kernels, StoreRowMatchesTwin) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  ASSERT_NE(kernels->store_row, nullptr);
+  Gen g(24680);
+  constexpr size_t kGuard = 80;  // bytes either side of the row that must stay untouched
+  int streamed_lines = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const size_t count = trial < 300 ? size_t(trial) : g.below(301);
+    const size_t offset = g.below(2 * simd::kStreamLineBytes);  // destination alignment
+    const size_t src_offset = g.below(8);
+    const bool swap = g.chance(0.5f), stream = g.chance(0.7f);
+    std::vector<uint8_t> src(src_offset + 4 * count);
+    for (uint8_t& b : src) b = uint8_t(g.below(256));
+    alignas(64) static uint8_t want[2 * kGuard + 4 * 300 + 2 * simd::kStreamLineBytes];
+    alignas(64) static uint8_t got[sizeof want];
+    std::memset(want, 0x5A, sizeof want);
+    std::memset(got, 0x5A, sizeof got);
+    simd::storeRowTwin(want + kGuard + offset, src.data() + src_offset, count, swap);
+    kernels->store_row(got + kGuard + offset, src.data() + src_offset, count, swap, stream);
+    if (stream) simd::streamFence();
+    const size_t at = kGuard + offset, first_line = (at + 63) / 64 * 64;
+    if (stream && at % 4 == 0 && first_line + 64 <= at + 4 * count) ++streamed_lines;
+    for (size_t i = 0; i < sizeof want; ++i)
+      ASSERT_EQ(got[i], want[i]) << "trial " << trial << ": byte " << i << " (row at " << kGuard + offset << ", "
+                                 << count << " words, swap " << swap << ", stream " << stream << ")";
+  }
+  EXPECT_GT(streamed_lines, 400);  // rows that reach whole destination lines
 }
 
 // ---- coverage

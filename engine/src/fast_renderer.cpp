@@ -81,6 +81,10 @@ constexpr uint32_t kIndicesAhead = 16;    // set-up prefetches (region entries a
 constexpr uint32_t kRecordsAhead = 8;
 
 constexpr uint32_t kClearColor = 0xFF000000u;
+// A larger framebuffer is written by streaming stores (store.h): it does not fit in a core's
+// cache (2 MiB of L2 here) for the caller to read back anyway. One thread, Duck: 640x480
+// (1.2 MiB) was as fast either way, 1280x720 2 % and 1920x1080 13 % faster streamed.
+constexpr size_t kStreamFrameBytes = size_t(2) << 20;
 
 // What became of a tile in this frame.
 enum TileState : uint8_t {
@@ -166,24 +170,26 @@ simd::TileTarget tileTarget(Tiles& tiles, int index, const FramebufferView& fb,
   return t;
 }
 
-// A tile's colour (and depth) -> the caller's framebuffer, of any alignment and format: rows
-// are memcpy'd. A tile no triangle touched (drawn = false) gives the clear values.
-void writeTile(const simd::TileTarget& t, bool drawn, const FramebufferView& fb) {
-  const bool bgra = fb.format == PixelFormat::kBGRA8;
-  uint32_t row[256 + kRowPadding];
-  if (!drawn) std::fill_n(row, t.width, kClearColor);
+// A tile's colour (and depth) -> the caller's framebuffer, of any alignment and format. A
+// tile no triangle touched (drawn = false) gives the clear values. With `stream` the rows go
+// out by streaming stores (store.h): the caller fences before the frame is published.
+void writeTile(const simd::Kernels& kernels, const simd::TileTarget& t, bool drawn, const FramebufferView& fb,
+               bool stream) {
+  const bool swap_rb = drawn && fb.format == PixelFormat::kBGRA8;
+  uint32_t clear_color[256];
+  float clear_depth[256];
+  if (!drawn) {
+    std::fill_n(clear_color, t.width, kClearColor);
+    std::fill_n(clear_depth, t.width, 1.0f);
+  }
   for (int y = 0; y < t.height; ++y) {
-    float* depth = fb.depth ? depthRow(fb, t.y0 + y) + t.x0 : nullptr;
-    const uint32_t* src = drawn ? t.color + size_t(y) * t.stride : row;
-    if (drawn && bgra) {
-      for (int x = 0; x < t.width; ++x)
-        row[x] = (src[x] & 0xFF00FF00u) | ((src[x] >> 16) & 0xFFu) | ((src[x] & 0xFFu) << 16);
-      src = row;
-    }
-    std::memcpy(pixelAddress(fb, t.x0, t.y0 + y), src, size_t(t.width) * 4);
-    if (!depth) continue;
-    if (drawn) std::copy(t.depth + size_t(y) * t.stride, t.depth + size_t(y) * t.stride + t.width, depth);
-    else std::fill_n(depth, t.width, 1.0f);
+    const uint32_t* color = drawn ? t.color + size_t(y) * t.stride : clear_color;
+    kernels.store_row(pixelAddress(fb, t.x0, t.y0 + y), reinterpret_cast<const uint8_t*>(color), size_t(t.width),
+                      swap_rb, stream);
+    if (!fb.depth) continue;
+    const float* depth = drawn ? t.depth + size_t(y) * t.stride : clear_depth;
+    kernels.store_row(reinterpret_cast<uint8_t*>(depthRow(fb, t.y0 + y) + t.x0),
+                      reinterpret_cast<const uint8_t*>(depth), size_t(t.width), false, stream);
   }
 }
 
@@ -259,6 +265,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   tiles.ids.resize(tile_count * tiles.tileElements());
   tiles.state.assign(tile_count, kUntouched);
   arena.tile_shaded.assign(tile_count, 0);
+  const bool stream = fb.row_stride * size_t(fb.height) > kStreamFrameBytes;
 
   Scratch<simd::TextureView>& views = arena.views;
   Scratch<simd::DrawParams>& params = arena.params;
@@ -279,9 +286,11 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     arena.worker_count = threads;
   }
   // body(i) for i in [0, n), on the workers when there are at least min_parallel items.
+  // Whoever ran a body fences its streaming stores (writeTile) before the join.
   auto forEach = [&](size_t n, size_t min_parallel, auto&& body) {
     if (threads == 1 || n < min_parallel) {
       for (size_t i = 0; i < n; ++i) body(i);
+      simd::streamFence();
       return;
     }
 #if TESSERA_TSAN
@@ -291,6 +300,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     std::atomic<size_t> next{0};
     auto work = [&] {
       for (size_t i; (i = next.fetch_add(1)) < n;) body(i);
+      simd::streamFence();
     };
     std::vector<std::thread> helpers;
     for (int t = 1; t < threads; ++t) helpers.emplace_back(work);
@@ -300,6 +310,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     arena.workers->execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+        simd::streamFence();
       });
     });
 #endif
@@ -372,7 +383,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
     if (pending) kernels.resolve_tile(records, draw_of, params.data(), target);
     bins[tile].clear();
-    if (once) writeTile(target, true, fb);
+    if (once) writeTile(kernels, target, true, fb, stream);
     tiles.state[tile] = once ? kWritten : kInFrame;
   };
 
@@ -731,7 +742,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   // Resolve: the tiles not written yet -> the caller's framebuffer.
   forEach(tile_count, 2, [&](size_t tile) {
     if (tiles.state[tile] == kWritten) return;
-    writeTile(tileTarget(tiles, int(tile), fb, options, nullptr), tiles.state[tile] == kInFrame, fb);
+    writeTile(kernels, tileTarget(tiles, int(tile), fb, options, nullptr), tiles.state[tile] == kInFrame, fb,
+              stream);
   });
   stats->stages.resolve_ms += clock.lap();
   return {};

@@ -9,6 +9,7 @@
 #include "cull-inl.h"
 #include "raster-inl.h"
 #include "setup-inl.h"
+#include "store-inl.h"
 #include "tessera/simd/dispatch.h"
 #include "vertex-inl.h"
 
@@ -49,6 +50,8 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 #include <array>
 
+#include <hwy/cache_control.h>
+
 namespace tessera::simd {
 
 HWY_EXPORT(RasterTriangle);
@@ -56,6 +59,7 @@ HWY_EXPORT(VisibilityTriangle);
 HWY_EXPORT(ResolveTile);
 HWY_EXPORT(CullTriangles);
 HWY_EXPORT(SetupPlanes);
+HWY_EXPORT(StoreRow);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
 HWY_EXPORT(ShadeArray);
@@ -91,6 +95,7 @@ struct Table {
       k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
       k.cull_triangles = HWY_DISPATCH_TABLE(CullTriangles)[i];
       k.setup_planes = HWY_DISPATCH_TABLE(SetupPlanes)[i];
+      k.store_row = HWY_DISPATCH_TABLE(StoreRow)[i];
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
@@ -99,7 +104,7 @@ struct Table {
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes ||
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes || !k.store_row ||
           !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.compiled_target)
         continue;
       by_bit[bit] = k;
@@ -146,6 +151,8 @@ const Kernels& bestKernels() {
 }
 
 const char* targetName(int64_t target) { return hwy::TargetName(target); }
+
+void streamFence() { hwy::FlushStream(); }
 
 }  // namespace tessera::simd
 #endif  // HWY_ONCE

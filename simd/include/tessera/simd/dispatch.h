@@ -12,6 +12,7 @@
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/raster.h"
 #include "tessera/simd/setup.h"
+#include "tessera/simd/store.h"
 #include "tessera/simd/vertex.h"
 
 namespace tessera::simd {
@@ -42,6 +43,10 @@ struct Kernels {
   // write unused planes among the first kSetupPlanesWritten.
   void (*setup_planes)(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
                        const PlaneDeltas& g, TriangleSetup* t);
+  // A framebuffer row: storeRowTwin() of store.h, the same bytes. With `stream`, dst's whole
+  // 64-byte lines get streaming stores (when dst is 4-byte aligned): call streamFence()
+  // before publishing them.
+  void (*store_row)(uint8_t* dst, const uint8_t* src, size_t count, bool swap_rb, bool stream);
   // Array forms of the kernel families, for tests and benchmarks against their scalar twins
   // (contracts and twins in arrays.h). Each runs the code the tile kernels above run; the
   // coverage family's array form is visibility_triangle itself.
