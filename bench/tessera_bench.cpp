@@ -223,7 +223,7 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, FrameSize size, te
   o.path = path;
   o.isa = isa;
   o.threads = threads;
-  std::vector<uint8_t> color(size_t(width) * height * 4);
+  tessera::FrameMemory color(size_t(width) * height * 4);
   tessera::FramebufferView fb;
   fb.color = color.data();
   fb.width = width;

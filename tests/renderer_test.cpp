@@ -626,6 +626,29 @@ TEST(Memory, ReentrantRenderIsRefused) {
   EXPECT_TRUE(frame == renderFunction(scene, arraysCamera(), r->renderOptions({})));
 }
 
+TEST(Memory, FrameMemoryIsZeroedAlignedAndMovable) {
+  EXPECT_EQ(FrameMemory(0).data(), nullptr);
+  for (size_t bytes : {size_t(1), size_t(100), size_t(3) << 20}) {
+    FrameMemory m(bytes);
+    ASSERT_NE(m.data(), nullptr);
+    EXPECT_EQ(m.size(), bytes);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(m.data()) % (bytes >= (size_t(2) << 20) ? size_t(2) << 20 : 64), 0u);
+    EXPECT_TRUE(std::all_of(m.data(), m.data() + bytes, [](uint8_t b) { return b == 0; }));
+    m.data()[bytes - 1] = 7;
+    uint8_t* const p = m.data();
+    FrameMemory moved(std::move(m));
+    EXPECT_EQ(moved.data(), p);
+    EXPECT_EQ(moved.size(), bytes);
+    EXPECT_EQ(m.data(), nullptr);  // NOLINT(bugprone-use-after-move): the moved-from state is specified
+    EXPECT_EQ(m.size(), 0u);
+    EXPECT_EQ(moved.data()[bytes - 1], 7);
+    FrameMemory assigned(64);
+    assigned = std::move(moved);
+    EXPECT_EQ(assigned.data(), p);
+    EXPECT_EQ(moved.data(), nullptr);  // NOLINT(bugprone-use-after-move)
+  }
+}
+
 // ---- Threads
 
 TEST(Threads, SeveralRenderersShareOneScene) {

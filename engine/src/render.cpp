@@ -1,7 +1,14 @@
 // render(): validation, frame preparation and the choice of path and instruction set.
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <new>
+#include <utility>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include <hwy/targets.h>
 
@@ -77,6 +84,30 @@ std::vector<Isa> availableIsas() {
   std::vector<Isa> r;
   for (int64_t t : simd::availableTargets()) r.push_back(isaOfTarget(t));
   return r;
+}
+
+FrameMemory::FrameMemory(size_t bytes) : size_(bytes) {
+  if (!bytes) return;
+  constexpr size_t kHugePage = size_t(2) << 20;
+  const size_t align = bytes >= kHugePage ? kHugePage : 64;
+  void* p = std::aligned_alloc(align, (bytes + align - 1) / align * align);
+  if (!p) throw std::bad_alloc();
+#ifdef __linux__
+  if (align == kHugePage) madvise(p, (bytes + align - 1) / align * align, MADV_HUGEPAGE);  // advice only
+#endif
+  std::memset(p, 0, bytes);
+  data_ = static_cast<uint8_t*>(p);
+}
+FrameMemory::~FrameMemory() { std::free(data_); }
+FrameMemory::FrameMemory(FrameMemory&& other) noexcept
+    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
+FrameMemory& FrameMemory::operator=(FrameMemory&& other) noexcept {
+  if (this != &other) {
+    std::free(data_);
+    data_ = std::exchange(other.data_, nullptr);
+    size_ = std::exchange(other.size_, 0);
+  }
+  return *this;
 }
 
 Status render(const Scene& scene, const Camera& camera, const RenderOptions& options,

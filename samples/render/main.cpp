@@ -458,9 +458,10 @@ class LightsSwap {
   std::vector<tessera::Light> saved_;
 };
 
-void writeDepth(const std::string& path, const std::vector<float>& depth) {
+void writeDepth(const std::string& path, const tessera::FrameMemory& depth) {
   FILE* f = std::fopen(path.c_str(), "wb");
-  bool ok = f && std::fwrite(depth.data(), sizeof(float), depth.size(), f) == depth.size();
+  const size_t n = depth.size() / sizeof(float);
+  bool ok = f && std::fwrite(depth.data(), sizeof(float), n, f) == n;
   if (f) ok = (std::fclose(f) == 0) && ok;
   if (!ok) throw RunError{"cannot write '" + path + "'"};
 }
@@ -485,14 +486,14 @@ void renderImages(const Options& o, LoadedScene& ls, const std::string& json_pre
     for (Light& l : lights) l.attenuation = o.attenuation;
   LightsSwap swap(ls.scene, lights);
 
-  std::vector<uint8_t> color(size_t(o.width) * o.height * 4);
-  std::vector<float> depth(o.depth_out.empty() ? 0 : size_t(o.width) * o.height);
+  FrameMemory color(size_t(o.width) * o.height * 4);
+  FrameMemory depth(o.depth_out.empty() ? 0 : size_t(o.width) * o.height * sizeof(float));
   FramebufferView fb;
   fb.color = color.data();
   fb.width = o.width;
   fb.height = o.height;
   fb.row_stride = size_t(o.width) * 4;
-  fb.depth = depth.empty() ? nullptr : depth.data();
+  fb.depth = reinterpret_cast<float*>(depth.data());
   fb.depth_row_stride = fb.row_stride;
 
   auto draw = [&](const Camera& cam, RenderStats* stats) {

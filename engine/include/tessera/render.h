@@ -108,6 +108,26 @@ struct FramebufferView {
   size_t depth_row_stride = 0;   // bytes, >= 4 * width (when depth is non-null)
 };
 
+// Optional memory for framebuffers (any memory the caller owns will do): zero-filled, 64-byte
+// aligned and, on Linux, advised onto transparent huge pages when it spans one (2 MiB). The
+// renderer writes a tile row by row, and at 1920x1080 every row of a tile lies on its own
+// 4 KiB page: a TLB miss per row on small pages. Throws std::bad_alloc when out of memory.
+class TESSERA_API FrameMemory {
+ public:
+  explicit FrameMemory(size_t bytes);
+  ~FrameMemory();
+  FrameMemory(FrameMemory&& other) noexcept;
+  FrameMemory& operator=(FrameMemory&& other) noexcept;
+  FrameMemory(const FrameMemory&) = delete;
+  FrameMemory& operator=(const FrameMemory&) = delete;
+  uint8_t* data() const { return data_; }  // null when bytes was 0 or after a move from it
+  size_t size() const { return size_; }    // 0 then
+
+ private:
+  uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+};
+
 struct RenderStats {
   uint64_t triangles_in = 0;       // triangles submitted
   uint64_t triangles_culled = 0;   // back-facing, degenerate, non-finite, off-screen, or
