@@ -39,7 +39,14 @@
 //                                         their set-up records (Phong, uv0: ten planes each);
 //                                         twin: setupPlanes(); items: triangles
 //
-//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|vertex|cull|setup)/'
+//   Kernel/store/<mode>/<TARGET|twin>     store_row: a 1920x1080 RGBA8 frame written tile by
+//                                         tile (64x64, as the resolve does) from one tile's
+//                                         rows, into FrameMemory — the one benchmark whose data
+//                                         does not stay in cache; modes: stream (as the fast
+//                                         path writes such a frame), plain; twin:
+//                                         storeRowTwin(); items: pixels
+//
+//   build/bench/tessera-bench --benchmark_filter='Kernel/(coverage|interp|texture|shade|vertex|cull|setup|store)/'
 //                             --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cmath>
@@ -54,10 +61,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "pipeline.h"
+#include "tessera/render.h"
 #include "tessera/simd/arrays.h"
 #include "tessera/simd/color.h"
 #include "tessera/simd/dispatch.h"
 #include "tessera/simd/setup.h"
+#include "tessera/simd/store.h"
 
 namespace {
 
@@ -467,6 +476,30 @@ void setupPlanesBenchmark(benchmark::State& state, const Kernels* kernels) {
   label(state, kernels, int64_t(tris.size()));
 }
 
+// Framebuffer rows: a 1080p frame written tile by tile from one tile's rows (in cache, as a
+// resolved tile is). Items: pixels.
+void storeBenchmark(benchmark::State& state, bool stream, const Kernels* kernels) {
+  constexpr int kWidth = 1920, kHeight = 1080, kTile = 64;
+  const size_t stride = size_t(kWidth) * 4;
+  tessera::FrameMemory frame(stride * kHeight);
+  std::vector<uint32_t> tile(kTile * kTile);
+  for (size_t i = 0; i < tile.size(); ++i) tile[i] = uint32_t(i * 2654435761u);
+  for (auto _ : state) {
+    for (int ty = 0; ty < kHeight; ty += kTile)
+      for (int tx = 0; tx < kWidth; tx += kTile)
+        for (int y = 0; y < std::min(kTile, kHeight - ty); ++y) {
+          uint8_t* dst = frame.data() + size_t(ty + y) * stride + size_t(tx) * 4;
+          const uint8_t* src = reinterpret_cast<const uint8_t*>(tile.data() + size_t(y) * kTile);
+          if (kernels) kernels->store_row(dst, src, kTile, false, stream);
+          else simd::storeRowTwin(dst, src, kTile, false);
+        }
+    simd::streamFence();
+    benchmark::DoNotOptimize(frame.data());
+    benchmark::ClobberMemory();
+  }
+  label(state, kernels, int64_t(kWidth) * kHeight);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Registration: every variant on every target this CPU runs, then its twin.
 
@@ -514,6 +547,9 @@ void registerFamily(const std::string& family, const std::string& variant, const
                    [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
   registerFamily("vertex", "records", vertexRecordsBenchmark);
   registerFamily("setup", "planes", setupPlanesBenchmark);
+  for (const bool stream : {true, false})
+    registerFamily("store", stream ? "stream" : "plain",
+                   [stream](benchmark::State& s, const Kernels* k) { storeBenchmark(s, stream, k); });
   return true;
 }();
 
