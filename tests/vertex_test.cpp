@@ -20,6 +20,10 @@
 //                                     the same with NaN inputs of any bits: equal except
 //                                     for the bits of NaN results (see NaNs below)
 //   Targets/Vertex.RoundsTiesToEven   snapped positions exactly on every kind of 1/512 tie
+//   Targets/Vertex.IndicesBelowMatchesScalar
+//                                     indices_below == indicesBelow(): lengths 0..300 and
+//                                     large, one index at or above the bound anywhere (the
+//                                     vector body, the tail), bounds 0, 1 and 2^32 - 1
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -356,6 +360,29 @@ TEST_P(Vertex, RoundsTiesToEven) {
   d.prim = &p;
   const pipeline::VaryingList list = pipeline::varyingList(0x3fffu & ~0x300u);  // all but uv1
   expectSame(*kernels, f, d, 0, p.positions.size(), "ties", NaNs::kDefault, nullptr, &list);
+}
+
+TEST_P(Vertex, IndicesBelowMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  ASSERT_NE(kernels->indices_below, nullptr);
+  std::mt19937 rng(4321);
+  int rejected = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const size_t count = trial < 301 ? size_t(trial) : trial % 10 == 0 ? 5000 + rng() % 3000 : rng() % 301;
+    const uint32_t bound = trial % 50 == 0 ? uint32_t(trial % 3 == 0 ? 0 : trial % 3 == 1 ? 1 : UINT32_MAX)
+                                           : 1 + rng() % 100000;
+    std::vector<uint32_t> idx(count + 1);
+    const size_t at = rng() % (count + 1);
+    for (uint32_t& i : idx) i = bound ? rng() % bound : 0;
+    if (rng() % 2 && at < count) idx[at] = bound + uint32_t(rng() % 3 == 0 ? rng() : rng() % 2);  // may wrap: still tested
+    idx[count] = UINT32_MAX;  // past the end: never read
+    const bool want = simd::indicesBelow(idx.data(), count, bound);
+    ASSERT_EQ(kernels->indices_below(idx.data(), count, bound), want)
+        << "trial " << trial << ": " << count << " indices, bound " << bound << ", index " << at << " = " << idx[at];
+    rejected += !want;
+  }
+  EXPECT_GT(rejected, 1000);
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, Vertex, ::testing::ValuesIn(simd::availableTargets()), targetTestName);

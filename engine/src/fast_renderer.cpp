@@ -326,7 +326,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   forEach(arena.chunks.size(), 2, [&](size_t j) {
     const Chunk& c = arena.chunks[j];
     const Primitive& p = *draws[c.draw].prim;
-    if (!indicesInRange(p.indices.data() + c.first, c.last - c.first, p.positions.size()))
+    if (!indicesInRange(p.indices.data() + c.first, c.last - c.first, p.positions.size(), &kernels))
       bad_index.store(true, std::memory_order_relaxed);
   });
   if (bad_index) return checkIndices(scene);

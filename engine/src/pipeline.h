@@ -126,11 +126,13 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
                     bool check_indices = true);
 // prepareFrame's error for the first primitive, in instance order, with an index out of range.
 Status checkIndices(const Scene& scene);
-// True when indices[0 .. count) are all below `vertices` (branch-free: the compiler vectorizes it).
-inline bool indicesInRange(const uint32_t* indices, size_t count, size_t vertices) {
-  bool out_of_range = false;
-  for (size_t i = 0; i < count; ++i) out_of_range |= indices[i] >= vertices;
-  return !out_of_range;
+// True when indices[0 .. count) are all below `vertices`: with `kernels` their
+// indices_below, else the scalar twin.
+inline bool indicesInRange(const uint32_t* indices, size_t count, size_t vertices,
+                           const simd::Kernels* kernels = nullptr) {
+  if (vertices > UINT32_MAX) return true;
+  return kernels ? kernels->indices_below(indices, count, uint32_t(vertices))
+                 : simd::indicesBelow(indices, count, uint32_t(vertices));
 }
 
 // The texture view of a draw's base colour texture.

@@ -64,6 +64,7 @@ HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
 HWY_EXPORT(ShadeArray);
 HWY_EXPORT(TransformVertices);
+HWY_EXPORT(IndicesBelow);
 HWY_EXPORT(PowArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
@@ -100,12 +101,14 @@ struct Table {
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
       k.transform_vertices = HWY_DISPATCH_TABLE(TransformVertices)[i];
+      k.indices_below = HWY_DISPATCH_TABLE(IndicesBelow)[i];
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
       if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes || !k.store_row ||
-          !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.compiled_target)
+          !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.indices_below ||
+          !k.compiled_target)
         continue;
       by_bit[bit] = k;
       present[bit] = true;

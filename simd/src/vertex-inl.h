@@ -214,6 +214,25 @@ HWY_NOINLINE void TransformVertices(const VertexUniforms& u, const VertexStreams
                  copy(col, at(in.colors, 4 * i), 4), n, out, i);
 }
 
+// Kernels::indices_below: the largest index, four vectors at a time (GCC does not
+// vectorize the twin's loop at -O2, and the check reads every index of every frame).
+HWY_NOINLINE bool IndicesBelow(const uint32_t* indices, size_t count, uint32_t bound) {
+  const hn::ScalableTag<uint32_t> d;
+  const size_t n = hn::Lanes(d);
+  auto m0 = hn::Zero(d), m1 = m0, m2 = m0, m3 = m0;
+  size_t i = 0;
+  for (; i + 4 * n <= count; i += 4 * n) {
+    m0 = hn::Max(m0, hn::LoadU(d, indices + i));
+    m1 = hn::Max(m1, hn::LoadU(d, indices + i + n));
+    m2 = hn::Max(m2, hn::LoadU(d, indices + i + 2 * n));
+    m3 = hn::Max(m3, hn::LoadU(d, indices + i + 3 * n));
+  }
+  for (; i + n <= count; i += n) m0 = hn::Max(m0, hn::LoadU(d, indices + i));
+  uint32_t most = hn::GetLane(hn::MaxOfLanes(d, hn::Max(hn::Max(m0, m1), hn::Max(m2, m3))));
+  for (; i < count; ++i) most = indices[i] > most ? indices[i] : most;
+  return count == 0 || most < bound;
+}
+
 }  // namespace tessera::simd::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 

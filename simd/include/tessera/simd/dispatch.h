@@ -29,6 +29,8 @@ struct Kernels {
   void (*visibility_triangle)(const TriangleSetup& t, uint32_t record, const TileTarget& tile);
   void (*resolve_tile)(const TriangleSetup* records, const uint32_t* record_draw,
                        const DrawParams* params, const TileTarget& tile);
+  // indicesBelow() of vertex.h: whether every index of a draw names one of its vertices.
+  bool (*indices_below)(const uint32_t* indices, size_t count, uint32_t bound);
   // The vertex stage (vertex.h): records of vertices 0 .. count - 1 of `in`, as the engine's
   // scalar transformVertices() writes them without Gouraud lighting.
   void (*transform_vertices)(const VertexUniforms& u, const VertexStreams& in, size_t count,

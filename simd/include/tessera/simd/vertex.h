@@ -85,4 +85,12 @@ struct VertexRecords {
   uint32_t* screen = nullptr;
 };
 
+// The check of a draw's vertex indices before anything reads vertices through them
+// (Kernels::indices_below): true when indices[0 .. count) are all below `bound`.
+inline bool indicesBelow(const uint32_t* indices, size_t count, uint32_t bound) {
+  bool out_of_range = false;
+  for (size_t i = 0; i < count; ++i) out_of_range |= indices[i] >= bound;
+  return !out_of_range;
+}
+
 }  // namespace tessera::simd
