@@ -894,8 +894,8 @@ TEST_P(Kernels, ShadingMatchesScalar) {
         l.direction[i] = dir[i];
         l.color[i] = g.chance(0.5f) ? 1.0f : g.in(0.0f, 2.0f);
       }
-      const float att[][3] = {{1, 0, 0}, {0, 0, 0}, {0.5f, 0.1f, 0.01f}, {1, 0.7f, 1.8f}, {0, 0, 1}};
-      const auto& a = att[g.below(5)];
+      const float att[][3] = {{1, 0, 0}, {0, 0, 0}, {0.5f, 0.1f, 0.01f}, {1, 0.7f, 1.8f}, {0, 0, 1}, {1, -0.0f, -0.0f}};
+      const auto& a = att[g.below(6)];
       for (int i = 0; i < 3; ++i) l.attenuation[i] = a[i];
     }
     simd::LightingParams lp{};
@@ -931,6 +931,8 @@ TEST_P(Kernels, ShadingMatchesScalar) {
       if (r == 2) for (int c = 0; c < 3; ++c) planes[c][i] = lp.eye[c];          // the eye on the surface
       if (r == 3) for (int c = 0; c < 3; ++c) planes[c][i] = lights[0].position[c];  // a light on it
       if (r == 4) for (int c = 0; c < 3; ++c) planes[3 + c][i] = lp.eye[c] - planes[c][i];  // facing the eye
+      if (r == 5) planes[g.below(3)][i] = g.pick({1e20f, -3e19f, kInf});  // infinitely far: dist = Inf
+      if (r == 6) planes[g.below(3)][i] = kNaN;                             // NaN distance
     }
     simd::ShadeArrays in{};
     for (int c = 0; c < 3; ++c) in.ambient_ka[c] = g.in(0.0f, 0.3f);
