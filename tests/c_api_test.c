@@ -4,6 +4,7 @@
  *    colour mode: byte = round(255 * I)); coverage against the analytic triangle; depth;
  *  - descriptors: older (smaller) struct sizes take the defaults, newer (larger) ones are
  *    accepted only with zero unknown fields, too small ones are refused;
+ *  - tessera_frame_memory_alloc: zeroed and aligned; a frame in it equals one in plain memory;
  *  - error paths: null pointers, invalid indices and values, unavailable instruction sets,
  *    files, out of memory, a renderer re-entered while rendering — each with its status
  *    code, a message naming the cause (tessera_last_error) and the log callbacks.
@@ -635,6 +636,43 @@ static void testErrors(void) {
   printf("errors: every error path returned its code and a message naming the cause\n");
 }
 
+/* tessera_frame_memory_alloc: zeroed, 64-byte aligned; a 1280x720 demo frame rendered into it
+ * (written by streaming stores) equals the same frame in malloc'd memory at an odd address. */
+static void testFrameMemory(tessera_renderer* r) {
+  uint8_t* none = (uint8_t*)1;
+  CHECK_OK(tessera_frame_memory_alloc(0, &none));
+  CHECK(none == NULL);
+  CHECK_FAILS(tessera_frame_memory_alloc(16, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "out is NULL");
+  tessera_frame_memory_free(NULL);
+  enum { FW = 1280, FH = 720 };
+  const size_t bytes = (size_t)FW * FH * 4;
+  uint8_t* mem = NULL;
+  CHECK_OK(tessera_frame_memory_alloc(bytes, &mem));
+  if (!mem) return;
+  CHECK((uintptr_t)mem % 64 == 0);
+  size_t nonzero = 0;
+  for (size_t i = 0; i < bytes; ++i) nonzero += mem[i] != 0;
+  CHECK_EQ_INT((int)nonzero, 0);
+  uint8_t* plain = (uint8_t*)malloc(bytes + 1);
+  tessera_scene* s = newScene();
+  tessera_camera cam;
+  tessera_camera_init(&cam);
+  CHECK_OK(tessera_scene_load_demo(s, &cam));
+  tessera_framebuffer fb;
+  tessera_framebuffer_init(&fb);
+  fb.width = FW;
+  fb.height = FH;
+  fb.row_stride = (size_t)FW * 4;
+  fb.color = mem;
+  CHECK_OK(tessera_render(r, s, &cam, NULL, &fb));
+  fb.color = plain + 1;
+  CHECK_OK(tessera_render(r, s, &cam, NULL, &fb));
+  CHECK(memcmp(mem, plain + 1, bytes) == 0);
+  tessera_scene_destroy(s);
+  free(plain);
+  tessera_frame_memory_free(mem);
+}
+
 static void testVersion(void) {
   CHECK_EQ_INT(tessera_version(), TESSERA_VERSION);
   char want[32];
@@ -660,6 +698,7 @@ int main(void) {
     testDiffuseQuad(r);
     testSpecularTriangle(r);
     testStructSizes(r);
+    testFrameMemory(r);
     tessera_renderer_destroy(r);
   }
   testErrors();

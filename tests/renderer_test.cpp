@@ -646,6 +646,11 @@ TEST(Memory, FrameMemoryIsZeroedAlignedAndMovable) {
     assigned = std::move(moved);
     EXPECT_EQ(assigned.data(), p);
     EXPECT_EQ(moved.data(), nullptr);  // NOLINT(bugprone-use-after-move)
+    uint8_t* const released = assigned.release();
+    EXPECT_EQ(released, p);
+    EXPECT_EQ(assigned.data(), nullptr);
+    EXPECT_EQ(assigned.size(), 0u);
+    FrameMemory::free(released);
   }
 }
 

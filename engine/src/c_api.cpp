@@ -530,6 +530,17 @@ tessera_status tessera_renderer_release_memory(tessera_renderer* renderer) {
   });
 }
 
+tessera_status tessera_frame_memory_alloc(size_t bytes, uint8_t** out) {
+  const char* fn = "tessera_frame_memory_alloc";
+  return guarded(fn, nullptr, [&]() -> tessera_status {
+    TESSERA_REQUIRE(out, fn, "out");
+    *out = tessera::FrameMemory(bytes).release();
+    return TESSERA_OK;
+  });
+}
+
+void tessera_frame_memory_free(uint8_t* memory) { tessera::FrameMemory::free(memory); }
+
 tessera_status tessera_write_png(const char* path, const tessera_framebuffer* fb) {
   const char* fn = "tessera_write_png";
   return guarded(fn, nullptr, [&]() -> tessera_status {

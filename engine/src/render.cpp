@@ -98,12 +98,13 @@ FrameMemory::FrameMemory(size_t bytes) : size_(bytes) {
   std::memset(p, 0, bytes);
   data_ = static_cast<uint8_t*>(p);
 }
-FrameMemory::~FrameMemory() { std::free(data_); }
+FrameMemory::~FrameMemory() { free(data_); }
+void FrameMemory::free(uint8_t* released) { std::free(released); }
 FrameMemory::FrameMemory(FrameMemory&& other) noexcept
     : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
 FrameMemory& FrameMemory::operator=(FrameMemory&& other) noexcept {
   if (this != &other) {
-    std::free(data_);
+    free(data_);
     data_ = std::exchange(other.data_, nullptr);
     size_ = std::exchange(other.size_, 0);
   }

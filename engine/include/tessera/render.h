@@ -122,6 +122,14 @@ class TESSERA_API FrameMemory {
   FrameMemory& operator=(const FrameMemory&) = delete;
   uint8_t* data() const { return data_; }  // null when bytes was 0 or after a move from it
   size_t size() const { return size_; }    // 0 then
+  // Gives the memory up (then empty); free it with FrameMemory::free (the C ABI's use).
+  uint8_t* release() {
+    size_ = 0;
+    uint8_t* p = data_;
+    data_ = nullptr;
+    return p;
+  }
+  static void free(uint8_t* released);  // null is fine
 
  private:
   uint8_t* data_ = nullptr;

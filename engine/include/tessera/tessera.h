@@ -256,6 +256,13 @@ TESSERA_API tessera_status tessera_renderer_memory_bytes(const tessera_renderer*
 /* Frees the scratch memory and worker threads now; the next frame allocates them again. */
 TESSERA_API tessera_status tessera_renderer_release_memory(tessera_renderer* renderer);
 
+/* Memory for a framebuffer (optional: any memory works): zero-filled, 64-byte aligned and, on
+ * Linux, on transparent huge pages from 2 MiB up (tessera::FrameMemory of render.h: at
+ * 1920x1080 each row of a tile is on its own 4 KiB page). *out = NULL for 0 bytes;
+ * OUT_OF_MEMORY when the heap cannot. Free it with tessera_frame_memory_free (NULL is fine). */
+TESSERA_API tessera_status tessera_frame_memory_alloc(size_t bytes, uint8_t** out);
+TESSERA_API void tessera_frame_memory_free(uint8_t* memory);
+
 /* Writes an RGBA8 (or BGRA8, converted) framebuffer as an 8-bit RGBA PNG file. */
 TESSERA_API tessera_status tessera_write_png(const char* path, const tessera_framebuffer* fb);
 
