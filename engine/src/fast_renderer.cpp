@@ -35,7 +35,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cassert>
-#include <cstring>
 #include <memory>
 #include <mutex>
 #include <thread>
