@@ -9,6 +9,8 @@
 //                                         detLog2 / detExp2 bit for bit (memcmp of the floats),
 //                                         on edge cases and ~1e5 random inputs, at array
 //                                         lengths that are not multiples of the vector width
+//   Targets/Kernels.Unorm16MatchesScalar  unorm16_array == unorm16ToFloat (x / 65535) for all
+//                                         65536 inputs, and short lengths
 //   Targets/Kernels.Coverage*             visibility_triangle == visibilityTriangleTwin: depth
 //                                         bits, ids, coverage counts, shaded counts and the row
 //                                         padding, for triangles with vertices and edges on
@@ -246,6 +248,7 @@ TEST_P(Kernels, ReportsItsOwnTarget) {
   EXPECT_NE(kernels->pow_array, nullptr);
   EXPECT_NE(kernels->log2_array, nullptr);
   EXPECT_NE(kernels->exp2_array, nullptr);
+  EXPECT_NE(kernels->unorm16_array, nullptr);
 }
 
 TEST_P(Kernels, Log2MatchesScalar) {
@@ -290,6 +293,33 @@ TEST_P(Kernels, PowMatchesScalar) {
     // pow is defined for every input (x <= 0 or NaN -> 0, x >= 1 -> 1): exact bits, NaN too.
     EXPECT_TRUE(compareOutputs(("pow, n = " + describe(n)).c_str(), in, want, got,
                                /*nan_input_ok=*/false));
+  }
+}
+
+TEST_P(Kernels, Unorm16MatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  // Every 16-bit value, so the division-free vector form is checked on its whole domain.
+  std::vector<uint32_t> x(65536);
+  for (uint32_t i = 0; i < 65536; ++i) x[i] = i;
+  const float guard = 12345.0f;
+  std::vector<float> out(x.size() + 1, guard);
+  kernels->unorm16_array(x.data(), out.data(), x.size());
+  size_t wrong = 0;
+  for (uint32_t i = 0; i < 65536; ++i)
+    if (!sameBits(out[i], simd::unorm16ToFloat(i)) && wrong++ < 5)
+      ADD_FAILURE() << "unorm16 " << i << ": " << describe(out[i]) << ", want " << describe(simd::unorm16ToFloat(i));
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_EQ(out[65536], guard) << "wrote past the end";
+  EXPECT_EQ(simd::unorm16ToFloat(0), 0.0f);
+  EXPECT_EQ(simd::unorm16ToFloat(65535), 1.0f);
+  // Short lengths from odd offsets: the tail path.
+  for (size_t len = 0; len <= 40; ++len) {
+    std::vector<float> o(len + 1, guard);
+    kernels->unorm16_array(x.data() + 65536 - 41, o.data(), len);
+    for (size_t i = 0; i < len; ++i)
+      ASSERT_TRUE(sameBits(o[i], simd::unorm16ToFloat(uint32_t(65536 - 41 + i)))) << "len " << len << " index " << i;
+    EXPECT_EQ(o[len], guard) << "wrote past the end, len " << len;
   }
 }
 

@@ -41,6 +41,19 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> SrgbEncodeIndex(D d, hn::Vec<D> c) {
   return hn::ConvertTo(di, hn::Add(hn::Mul(s, hn::Set(d, 4096.0f)), hn::Set(d, 0.5f)));
 }
 
+// unorm16ToFloat() per lane, without a division (a 16-lane division is a fifth of the
+// divider's work in a textured pixel): x / 65535 = x 2^-16 (1 + 2^-16 + 2^-32 + ...), and the
+// first three terms summed in this order (each product exact: a power-of-two scaling) round
+// to the correctly rounded quotient for every x < 2^16 — all 65536 checked by
+// Unorm16MatchesScalar. Lanes at or above 2^16 are outside the contract.
+template <class D>
+HWY_INLINE hn::Vec<D> Unorm16ToFloat(D d, hn::Vec<hn::RebindToUnsigned<D>> x) {
+  const hn::RebindToSigned<D> di;
+  const hn::Vec<D> f = hn::ConvertTo(d, hn::BitCast(di, x));
+  const hn::Vec<D> tail = hn::Add(hn::Mul(f, hn::Set(d, 0x1p-32f)), hn::Mul(f, hn::Set(d, 0x1p-48f)));
+  return hn::Add(hn::Mul(f, hn::Set(d, 0x1p-16f)), tail);
+}
+
 // encodeSrgb8() or encodeLinear8() per lane: the byte in the low 8 bits of each lane.
 template <class D>
 HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> EncodeChannel(D d, bool srgb, hn::Vec<D> c) {

@@ -42,6 +42,14 @@ void Log2Array(const float* x, float* out, size_t count) {
 void Exp2Array(const float* x, float* out, size_t count) {
   MapArray(x, out, count, [](DF d, VF v) { return Exp2(d, v); });
 }
+void Unorm16Array(const uint32_t* x, float* out, size_t count) {
+  const DF d;
+  const hn::RebindToUnsigned<DF> du;
+  const size_t lanes = hn::Lanes(d);
+  size_t i = 0;
+  for (; i + lanes <= count; i += lanes) hn::StoreU(Unorm16ToFloat(d, hn::LoadU(du, x + i)), d, out + i);
+  for (; i < count; ++i) out[i] = hn::GetLane(Unorm16ToFloat(d, hn::Set(du, x[i])));
+}
 int64_t CompiledTarget() { return HWY_TARGET; }
 
 }  // namespace tessera::simd::HWY_NAMESPACE
@@ -68,6 +76,7 @@ HWY_EXPORT(IndicesBelow);
 HWY_EXPORT(PowArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
+HWY_EXPORT(Unorm16Array);
 HWY_EXPORT(CompiledTarget);
 
 namespace {
@@ -105,6 +114,7 @@ struct Table {
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
+      k.unorm16_array = HWY_DISPATCH_TABLE(Unorm16Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
       if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes || !k.store_row ||
           !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.indices_below ||

@@ -99,9 +99,7 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
                               hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
     VU texel[4];
     SampleTexture(d, *p.texture, TexelDecode(*p.texture), u, v, lod8, pass, texel);
-    const VF scale = hn::Set(d, 65535.0f);
-    for (int c = 0; c < 4; ++c)
-      albedo[c] = hn::Mul(albedo[c], hn::Div(hn::ConvertTo(d, hn::BitCast(di, texel[c])), scale));
+    for (int c = 0; c < 4; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
   }
   if (p.has_color)
     for (int c = 0; c < 4; ++c) albedo[c] = hn::Mul(albedo[c], varying(kColor + c));
@@ -153,8 +151,7 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
     color[c] = PhongCombine(d, p.ambient_ka[c], albedo[c], dl[c], sl[c]);
     if (p.alpha_mode == AlphaMode::kBlend) {
       const VU old = hn::And(hn::ShiftRightSame(dst, 8 * c), hn::Set(du, 255u));
-      const VF prev = p.srgb ? hn::Div(hn::ConvertTo(d, hn::BitCast(di, hn::GatherIndex(du, colorTables().srgb_decode, hn::BitCast(di, old)))),
-                                       hn::Set(d, 65535.0f))
+      const VF prev = p.srgb ? Unorm16ToFloat(d, hn::GatherIndex(du, colorTables().srgb_decode, hn::BitCast(di, old)))
                              : hn::Div(hn::ConvertTo(d, hn::BitCast(di, old)), hn::Set(d, 255.0f));
       const VF a = Clamp01(d, albedo[3]);
       color[c] = hn::Add(hn::Mul(Clamp01(d, color[c]), a), hn::Mul(prev, hn::Sub(hn::Set(d, 1.0f), a)));

@@ -21,6 +21,11 @@ const uint32_t* linearDecodeTable();
 // kSrgbEncodeTableSize entries: round(255 * srgbEncode((i / 4096)^2)), each <= 255.
 const uint32_t* srgbEncodeTable();
 
+// A 16-bit unorm value (x < 2^16: a decoded texel channel) as a float in [0, 1]: x / 65535,
+// correctly rounded. The reference divides; the SIMD kernels compute the same bits without
+// a division (Unorm16ToFloat in color-inl.h).
+inline float unorm16ToFloat(uint32_t x) { return static_cast<float>(x) / 65535.0f; }
+
 // c -> [0, 1], NaN -> 0 (comparisons chosen so SIMD IfThenElse reproduces them, rule 5).
 inline float clamp01(float c) {
   c = c > 0.0f ? c : 0.0f;

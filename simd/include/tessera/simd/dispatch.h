@@ -61,6 +61,8 @@ struct Kernels {
   void (*pow_array)(const float* x, float n, float* out, size_t count);
   void (*log2_array)(const float* x, float* out, size_t count);
   void (*exp2_array)(const float* x, float* out, size_t count);
+  // unorm16ToFloat() of color.h for each x[i] < 2^16 (the texel scale of the tile kernels).
+  void (*unorm16_array)(const uint32_t* x, float* out, size_t count);
   // The HWY_TARGET the above were compiled for, reported from inside the code.
   int64_t (*compiled_target)();
 };

@@ -79,7 +79,7 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
     const int32_t lod8 = lodFixed8(q10[0] - q00[0], q10[1] - q00[1], q01[0] - q00[0],
                                    q01[1] - q00[1], base.width, base.height);
     const Texel16 texel = sampleTexture(*p.texture, u, v, lod8);
-    for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * (float(texel.c[c]) / 65535.0f);
+    for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * unorm16ToFloat(texel.c[c]);
   }
   if (p.has_color)
     for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * varying(kColor + c);
@@ -112,7 +112,7 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
     float color = phongCombine(p.ambient_ka[c], albedo[c], d[c], s[c]);
     if (p.alpha_mode == AlphaMode::kBlend) {
       const uint32_t old = (dst >> (8 * c)) & 255u;
-      const float prev = p.srgb ? float(decode[old]) / 65535.0f : float(old) / 255.0f;
+      const float prev = p.srgb ? unorm16ToFloat(decode[old]) : float(old) / 255.0f;
       const float a = clamp01(albedo[3]);
       color = clamp01(color) * a + prev * (1.0f - a);
     }
