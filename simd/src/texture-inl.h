@@ -317,6 +317,46 @@ HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, 
   }
 }
 
+// Trilinear's two fetches: level `level` for the lanes in `active` into out, level + 1 for
+// the lanes in `blend` (a subset of them) into b. In a vector across a level boundary, the
+// coarser level of some lanes is the finer of others: each level either set needs is
+// sampled once for both (levels {l, l + 1}: three passes, not four).
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& dec,
+                                hn::Vec<hn::RebindToSigned<D>> level, hn::Mask<D> linear, V us, V vs,
+                                hn::Mask<D> active, hn::Mask<D> blend, hn::Vec<hn::RebindToUnsigned<D>> out[4],
+                                hn::Vec<hn::RebindToUnsigned<D>> b[4]) {
+  const hn::RebindToSigned<D> di;
+  const hn::RebindToUnsigned<D> du;
+  const auto next = hn::Add(level, hn::Set(di, 1));
+  const int32_t first = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
+  if (hn::AllTrue(d, hn::Or(hn::RebindMask(d, hn::Eq(level, hn::Set(di, first))), hn::Not(active)))) {
+    SampleLevels(d, t, dec, level, linear, us, vs, active, out);  // one level each: two passes
+    SampleLevels(d, t, dec, next, linear, us, vs, blend, b);
+    return;
+  }
+  const auto todo = hn::Or(active, blend);
+  const bool all_linear = hn::AllTrue(d, hn::Or(linear, hn::Not(todo)));
+  const bool all_nearest = hn::AllFalse(d, hn::And(linear, todo));
+  for (int c = 0; c < 4; ++c) out[c] = b[c] = hn::Zero(du);
+  auto fine = active, coarse = blend;  // the lanes still waiting for each fetch
+  for (;;) {
+    const int32_t l = !hn::AllFalse(d, fine) ? hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, fine)))
+                                             : hn::ExtractLane(next, size_t(hn::FindFirstTrue(d, coarse)));
+    const auto as_fine = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), fine);
+    const auto as_coarse = hn::And(hn::RebindMask(d, hn::Eq(next, hn::Set(di, l))), coarse);
+    hn::Vec<decltype(du)> s[4];
+    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
+    for (int c = 0; c < 4; ++c) {
+      out[c] = hn::IfThenElse(hn::RebindMask(du, as_fine), s[c], out[c]);
+      b[c] = hn::IfThenElse(hn::RebindMask(du, as_coarse), s[c], b[c]);
+    }
+    fine = hn::AndNot(as_fine, fine);
+    coarse = hn::AndNot(as_coarse, coarse);
+    if (hn::AllFalse(d, hn::Or(fine, coarse))) return;
+  }
+}
+
 // sampleTexture() of texture.h per lane, for the lanes in `active` (others: any value).
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec, V u, V v,
@@ -352,11 +392,13 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec,
       mag_linear == min_linear ? (mag_linear ? hn::FirstN(d, hn::Lanes(d)) : hn::FirstN(d, 0))
                                : hn::RebindMask(d, mag_linear ? mag : hn::Not(mag));
   if (hn::AllFalse(d, active)) return;
-  SampleLevels(d, t, dec, level, linear, us, vs, active, out);
   const auto blend = hn::And(hn::RebindMask(d, hn::Gt(f, zero)), active);
-  if (hn::AllFalse(d, blend)) return;
+  if (hn::AllFalse(d, blend)) {
+    SampleLevels(d, t, dec, level, linear, us, vs, active, out);
+    return;
+  }
   hn::Vec<decltype(du)> b[4];
-  SampleLevels(d, t, dec, hn::Add(level, hn::Set(di, 1)), linear, us, vs, blend, b);
+  SampleTwoLevels(d, t, dec, level, linear, us, vs, active, blend, out, b);
   const auto fu = hn::BitCast(du, f);
   for (int c = 0; c < 4; ++c) {  // a * (256 - f) + b * f as in SampleBilinear
     const auto mixed = hn::ShiftRight<8>(
