@@ -55,8 +55,9 @@ HWY_INLINE void QuadLanes(D d, hn::Vec<hn::RebindToSigned<D>> lanes[3]) {
 // alpha test and their colours in *rgba (dst: the current colours). quads_in_lanes: the
 // lanes are a BlockShape block, and each active lane's quad pixels are lanes evaluated with
 // the lane's own triangle — their uv are then taken from those lanes instead of evaluated
-// again (the same expressions at the same pixels, so the same bits).
-template <class D, class Tri>
+// again (the same expressions at the same pixels, so the same bits). kOpaqueOnly: p is an
+// opaque draw (the deferred resolve's spans), and the alpha test and blending are left out.
+template <bool kOpaqueOnly, class D, class Tri>
 HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
                                  hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                  hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
@@ -69,6 +70,9 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
 
+  // The resolve shades opaque draws only (kOpaqueOnly), whose alpha nothing reads: texture
+  // fetch and vertex colours skip that channel there.
+  constexpr size_t kAlbedo = kOpaqueOnly ? 3 : 4;
   VF albedo[4];
   for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
   if (p.texture) {
@@ -98,13 +102,13 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
     const VI lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]),
                               hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
     VU texel[4];
-    SampleTexture(d, *p.texture, TexelDecode(*p.texture), u, v, lod8, pass, texel);
-    for (int c = 0; c < 4; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
+    SampleTexture<kAlbedo>(d, *p.texture, TexelDecode(*p.texture), u, v, lod8, pass, texel);
+    for (size_t c = 0; c < kAlbedo; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
   }
   if (p.has_color)
-    for (int c = 0; c < 4; ++c) albedo[c] = hn::Mul(albedo[c], varying(kColor + c));
+    for (size_t c = 0; c < kAlbedo; ++c) albedo[c] = hn::Mul(albedo[c], varying(kColor + int(c)));
   MF keep = pass;
-  if (p.alpha_mode == AlphaMode::kMask)
+  if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kMask)
     keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);
   if (hn::AllFalse(d, keep)) return keep;
 
@@ -149,7 +153,7 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   VF color[3];
   for (int c = 0; c < 3; ++c) {
     color[c] = PhongCombine(d, p.ambient_ka[c], albedo[c], dl[c], sl[c]);
-    if (p.alpha_mode == AlphaMode::kBlend) {
+    if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kBlend) {
       const VU old = hn::And(hn::ShiftRightSame(dst, 8 * c), hn::Set(du, 255u));
       const VF prev = p.srgb ? Unorm16ToFloat(d, hn::GatherIndex(du, colorTables().srgb_decode, hn::BitCast(di, old)))
                              : hn::Div(hn::ConvertTo(d, hn::BitCast(di, old)), hn::Set(d, 255.0f));
@@ -168,7 +172,7 @@ HWY_NOINLINE hn::Mask<D> ShadeMixedSpan(D d, const Tri& tri, const DrawParams& p
                                         hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                         hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
                                         hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
-  return ShadeSpan(d, tri, p, px, py, pass, dst, rgba, quads_in_lanes);
+  return ShadeSpan<true>(d, tri, p, px, py, pass, dst, rgba, quads_in_lanes);
 }
 
 // Forward shading: colour written per fragment, in order (masked and blended draws).
@@ -181,7 +185,7 @@ HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawPara
     uint32_t* color = tile.color + index;
     const auto dst = hn::LoadU(du, color);
     hn::Vec<decltype(du)> rgba;
-    const auto keep = ShadeSpan(d, tri, p, px, hn::Set(hn::RebindToSigned<D>(), py), pass, dst, &rgba, false);
+    const auto keep = ShadeSpan<false>(d, tri, p, px, hn::Set(hn::RebindToSigned<D>(), py), pass, dst, &rgba, false);
     if (hn::AllFalse(d, keep)) return 0;
     hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
     if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
@@ -326,7 +330,7 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
         // every lane, active or not, evaluated with them, so quads are always in lanes.
         VU rgba;
         const UniformTri<decltype(d)> tri(records[first]);
-        const MF keep = ShadeSpan(d, tri, params[record_draw[first]], px, py, todo, color, &rgba, Shape::kHoldsQuads);
+        const MF keep = ShadeSpan<true>(d, tri, params[record_draw[first]], px, py, todo, color, &rgba, Shape::kHoldsQuads);
         color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
       } else {
         const bool quads = quadsOfOne(ids, todo);

@@ -143,12 +143,12 @@ struct TexelDecode {
 
 // The four channels of raw texels as 16-bit unorm, through the view's tables. The linear
 // table is x * 257 by construction, so it is computed instead of gathered (alpha always is).
-template <class DU>
+template <size_t kChannels, class DU>
 HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, hn::Vec<DU> out[4]) {
   const hn::RebindToSigned<DU> di;
   const auto byte = hn::Set(du, 255u);
   const auto k257 = hn::Set(du, 257u);
-  out[3] = hn::Mul(hn::ShiftRight<24>(texel), k257);
+  if constexpr (kChannels == 4) out[3] = hn::Mul(hn::ShiftRight<24>(texel), k257);
   const hn::Vec<DU> c[3] = {hn::And(texel, byte), hn::And(hn::ShiftRight<8>(texel), byte),
                             hn::And(hn::ShiftRight<16>(texel), byte)};
   if (dec.kind == TexelDecode::kLinear) {
@@ -172,20 +172,20 @@ HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, h
   for (int i = 0; i < 3; ++i) out[i] = hn::GatherIndex(du, dec.lut, hn::BitCast(di, c[i]));
 }
 
-template <class DU, class VI>
+template <size_t kChannels, class DU, class VI>
 HWY_INLINE void FetchTexels(DU du, const TexelDecode& dec, const TexLevel& l, VI x, VI y,
                             hn::Vec<DU> out[4]) {
-  DecodeTexels(du, dec, GatherTexels(du, l, x, y), out);
+  DecodeTexels<kChannels>(du, dec, GatherTexels(du, l, x, y), out);
 }
 
-template <class D, class V = hn::Vec<D>>
+template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const auto x = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width)), l.width, t.sampler.wrap_s);
   const auto y = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height)), l.height, t.sampler.wrap_t);
-  FetchTexels(du, dec, l, x, y, out);
+  FetchTexels<kChannels>(du, dec, l, x, y, out);
 }
 
 #if HWY_TARGET <= HWY_AVX3
@@ -219,7 +219,7 @@ HWY_INLINE void FetchTexelRow(const TexLevel& l, __m512i xa, __m512i xb, __m512i
 
 // The 2x2 texels of bilinear filtering: per row one 64-bit gather of the pairs in one block
 // row on AVX-512 (above), four 32-bit gathers elsewhere.
-template <class DU, class VI>
+template <size_t kChannels, class DU, class VI>
 HWY_INLINE void FetchTexelQuad(DU du, const TexelDecode& dec, const TexLevel& l, VI xa, VI xb, VI ya, VI yb,
                                hn::Vec<DU> t00[4], hn::Vec<DU> t10[4], hn::Vec<DU> t01[4],
                                hn::Vec<DU> t11[4]) {
@@ -228,20 +228,20 @@ HWY_INLINE void FetchTexelQuad(DU du, const TexelDecode& dec, const TexLevel& l,
     __m512i r00, r10, r01, r11;
     FetchTexelRow(l, xa.raw, xb.raw, ya.raw, &r00, &r10);
     FetchTexelRow(l, xa.raw, xb.raw, yb.raw, &r01, &r11);
-    DecodeTexels(du, dec, hn::Vec<DU>{r00}, t00);
-    DecodeTexels(du, dec, hn::Vec<DU>{r10}, t10);
-    DecodeTexels(du, dec, hn::Vec<DU>{r01}, t01);
-    DecodeTexels(du, dec, hn::Vec<DU>{r11}, t11);
+    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r00}, t00);
+    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r10}, t10);
+    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r01}, t01);
+    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r11}, t11);
     return;
   }
 #endif
-  FetchTexels(du, dec, l, xa, ya, t00);
-  FetchTexels(du, dec, l, xb, ya, t10);
-  FetchTexels(du, dec, l, xa, yb, t01);
-  FetchTexels(du, dec, l, xb, yb, t11);
+  FetchTexels<kChannels>(du, dec, l, xa, ya, t00);
+  FetchTexels<kChannels>(du, dec, l, xb, ya, t10);
+  FetchTexels<kChannels>(du, dec, l, xa, yb, t01);
+  FetchTexels<kChannels>(du, dec, l, xb, yb, t11);
 }
 
-template <class D, class V = hn::Vec<D>>
+template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
                                hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
@@ -258,11 +258,11 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
   const auto ya = WrapIndex(di, y0, l.height, t.sampler.wrap_t);
   const auto yb = WrapIndex(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
   hn::Vec<decltype(du)> t00[4], t10[4], t01[4], t11[4];
-  FetchTexelQuad(du, dec, l, xa, xb, ya, yb, t00, t10, t01, t11);
+  FetchTexelQuad<kChannels>(du, dec, l, xa, xb, ya, yb, t00, t10, t01, t11);
   // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
   // exact modulo 2^32, and every result here is below 2^32), with one multiply, not two.
   const auto round = hn::Set(du, 32768u);
-  for (int c = 0; c < 4; ++c) {
+  for (size_t c = 0; c < kChannels; ++c) {
     const auto top = hn::Add(hn::ShiftLeft<8>(t00[c]), hn::Mul(hn::Sub(t10[c], t00[c]), fx));
     const auto bot = hn::Add(hn::ShiftLeft<8>(t01[c]), hn::Mul(hn::Sub(t11[c], t01[c]), fx));
     out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy)), round));
@@ -270,26 +270,26 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
 }
 
 // Level lv for every lane: bilinear where `linear`, nearest elsewhere.
-template <class D, class V = hn::Vec<D>>
+template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& lv, bool all_linear,
                             bool all_nearest, hn::Mask<D> linear, V us, V vs,
                             hn::Vec<hn::RebindToUnsigned<D>> s[4]) {
   const hn::RebindToUnsigned<D> du;
   if (all_linear) {
-    SampleBilinear(d, t, dec, lv, us, vs, s);
+    SampleBilinear<kChannels>(d, t, dec, lv, us, vs, s);
   } else if (all_nearest) {
-    SampleNearest(d, t, dec, lv, us, vs, s);
+    SampleNearest<kChannels>(d, t, dec, lv, us, vs, s);
   } else {
     hn::Vec<decltype(du)> b[4];
-    SampleBilinear(d, t, dec, lv, us, vs, s);
-    SampleNearest(d, t, dec, lv, us, vs, b);
-    for (int c = 0; c < 4; ++c) s[c] = hn::IfThenElse(hn::RebindMask(du, linear), s[c], b[c]);
+    SampleBilinear<kChannels>(d, t, dec, lv, us, vs, s);
+    SampleNearest<kChannels>(d, t, dec, lv, us, vs, b);
+    for (size_t c = 0; c < kChannels; ++c) s[c] = hn::IfThenElse(hn::RebindMask(du, linear), s[c], b[c]);
   }
 }
 
 // Samples, for the lanes in `active` (at least one), the level given per lane in `level`,
 // with bilinear filtering where `linear` is set and nearest elsewhere. Other lanes: any value.
-template <class D, class V = hn::Vec<D>>
+template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, hn::Vec<hn::RebindToSigned<D>> level,
                              hn::Mask<D> linear, V us, V vs, hn::Mask<D> active,
                              hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
@@ -302,14 +302,14 @@ HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, 
   // The common case, all active lanes on one level: sampled straight into `out`, without
   // merging lanes (merges of arrays kept in memory cost store-forwarding stalls).
   if (hn::AllTrue(d, hn::Or(here, hn::Not(active)))) {
-    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, out);
+    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, out);
     return;
   }
-  for (int c = 0; c < 4; ++c) out[c] = hn::Zero(du);
+  for (size_t c = 0; c < kChannels; ++c) out[c] = hn::Zero(du);
   for (;;) {
     hn::Vec<decltype(du)> s[4];
-    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
-    for (int c = 0; c < 4; ++c) out[c] = hn::IfThenElse(hn::RebindMask(du, here), s[c], out[c]);
+    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
+    for (size_t c = 0; c < kChannels; ++c) out[c] = hn::IfThenElse(hn::RebindMask(du, here), s[c], out[c]);
     active = hn::AndNot(here, active);
     if (hn::AllFalse(d, active)) return;
     l = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
@@ -321,7 +321,7 @@ HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, 
 // the lanes in `blend` (a subset of them) into b. In a vector across a level boundary, the
 // coarser level of some lanes is the finer of others: each level either set needs is
 // sampled once for both (levels {l, l + 1}: three passes, not four).
-template <class D, class V = hn::Vec<D>>
+template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& dec,
                                 hn::Vec<hn::RebindToSigned<D>> level, hn::Mask<D> linear, V us, V vs,
                                 hn::Mask<D> active, hn::Mask<D> blend, hn::Vec<hn::RebindToUnsigned<D>> out[4],
@@ -331,14 +331,14 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
   const auto next = hn::Add(level, hn::Set(di, 1));
   const int32_t first = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
   if (hn::AllTrue(d, hn::Or(hn::RebindMask(d, hn::Eq(level, hn::Set(di, first))), hn::Not(active)))) {
-    SampleLevels(d, t, dec, level, linear, us, vs, active, out);  // one level each: two passes
-    SampleLevels(d, t, dec, next, linear, us, vs, blend, b);
+    SampleLevels<kChannels>(d, t, dec, level, linear, us, vs, active, out);  // one level each: two passes
+    SampleLevels<kChannels>(d, t, dec, next, linear, us, vs, blend, b);
     return;
   }
   const auto todo = hn::Or(active, blend);
   const bool all_linear = hn::AllTrue(d, hn::Or(linear, hn::Not(todo)));
   const bool all_nearest = hn::AllFalse(d, hn::And(linear, todo));
-  for (int c = 0; c < 4; ++c) out[c] = b[c] = hn::Zero(du);
+  for (size_t c = 0; c < kChannels; ++c) out[c] = b[c] = hn::Zero(du);
   auto fine = active, coarse = blend;  // the lanes still waiting for each fetch
   for (;;) {
     const int32_t l = !hn::AllFalse(d, fine) ? hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, fine)))
@@ -346,8 +346,8 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
     const auto as_fine = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), fine);
     const auto as_coarse = hn::And(hn::RebindMask(d, hn::Eq(next, hn::Set(di, l))), coarse);
     hn::Vec<decltype(du)> s[4];
-    SampleLevel(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
-    for (int c = 0; c < 4; ++c) {
+    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
+    for (size_t c = 0; c < kChannels; ++c) {
       out[c] = hn::IfThenElse(hn::RebindMask(du, as_fine), s[c], out[c]);
       b[c] = hn::IfThenElse(hn::RebindMask(du, as_coarse), s[c], b[c]);
     }
@@ -357,8 +357,9 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
   }
 }
 
-// sampleTexture() of texture.h per lane, for the lanes in `active` (others: any value).
-template <class D, class V = hn::Vec<D>>
+// sampleTexture() of texture.h per lane, for the lanes in `active` (others: any value). With
+// kChannels = 3, only RGB: out[3] is left as it was (opaque surfaces ignore texture alpha).
+template <size_t kChannels = 4, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec, V u, V v,
                               hn::Vec<hn::RebindToSigned<D>> lod8, hn::Mask<D> active,
                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
@@ -394,13 +395,13 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec,
   if (hn::AllFalse(d, active)) return;
   const auto blend = hn::And(hn::RebindMask(d, hn::Gt(f, zero)), active);
   if (hn::AllFalse(d, blend)) {
-    SampleLevels(d, t, dec, level, linear, us, vs, active, out);
+    SampleLevels<kChannels>(d, t, dec, level, linear, us, vs, active, out);
     return;
   }
   hn::Vec<decltype(du)> b[4];
-  SampleTwoLevels(d, t, dec, level, linear, us, vs, active, blend, out, b);
+  SampleTwoLevels<kChannels>(d, t, dec, level, linear, us, vs, active, blend, out, b);
   const auto fu = hn::BitCast(du, f);
-  for (int c = 0; c < 4; ++c) {  // a * (256 - f) + b * f as in SampleBilinear
+  for (size_t c = 0; c < kChannels; ++c) {  // a * (256 - f) + b * f as in SampleBilinear
     const auto mixed = hn::ShiftRight<8>(
         hn::Add(hn::Add(hn::ShiftLeft<8>(out[c]), hn::Mul(hn::Sub(b[c], out[c]), fu)), hn::Set(du, 128u)));
     out[c] = hn::IfThenElse(hn::RebindMask(du, blend), mixed, out[c]);
