@@ -217,28 +217,21 @@ HWY_INLINE void FetchTexelRow(const TexLevel& l, __m512i xa, __m512i xb, __m512i
 }
 #endif
 
-// The 2x2 texels of bilinear filtering: per row one 64-bit gather of the pairs in one block
-// row on AVX-512 (above), four 32-bit gathers elsewhere.
-template <size_t kChannels, class DU, class VI>
-HWY_INLINE void FetchTexelQuad(DU du, const TexelDecode& dec, const TexLevel& l, VI xa, VI xb, VI ya, VI yb,
-                               hn::Vec<DU> t00[4], hn::Vec<DU> t10[4], hn::Vec<DU> t01[4],
-                               hn::Vec<DU> t11[4]) {
+// The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11): per row one 64-bit gather of
+// the pairs in one block row on AVX-512 (above), four 32-bit gathers elsewhere.
+template <class DU, class VI>
+HWY_INLINE void FetchTexelQuad(DU du, const TexLevel& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
 #if HWY_TARGET <= HWY_AVX3
   if constexpr (hn::MaxLanes(DU()) == 16) {
-    __m512i r00, r10, r01, r11;
-    FetchTexelRow(l, xa.raw, xb.raw, ya.raw, &r00, &r10);
-    FetchTexelRow(l, xa.raw, xb.raw, yb.raw, &r01, &r11);
-    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r00}, t00);
-    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r10}, t10);
-    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r01}, t01);
-    DecodeTexels<kChannels>(du, dec, hn::Vec<DU>{r11}, t11);
+    FetchTexelRow(l, xa.raw, xb.raw, ya.raw, &raw[0].raw, &raw[1].raw);
+    FetchTexelRow(l, xa.raw, xb.raw, yb.raw, &raw[2].raw, &raw[3].raw);
     return;
   }
 #endif
-  FetchTexels<kChannels>(du, dec, l, xa, ya, t00);
-  FetchTexels<kChannels>(du, dec, l, xb, ya, t10);
-  FetchTexels<kChannels>(du, dec, l, xa, yb, t01);
-  FetchTexels<kChannels>(du, dec, l, xb, yb, t11);
+  raw[0] = GatherTexels(du, l, xa, ya);
+  raw[1] = GatherTexels(du, l, xb, ya);
+  raw[2] = GatherTexels(du, l, xa, yb);
+  raw[3] = GatherTexels(du, l, xb, yb);
 }
 
 template <size_t kChannels, class D, class V = hn::Vec<D>>
@@ -246,6 +239,7 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
                                hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
+  using VU = hn::Vec<decltype(du)>;
   const auto half = hn::Set(di, 128);
   const auto sx = hn::Sub(FixedCoord(d, us, l.width), half);
   const auto sy = hn::Sub(FixedCoord(d, vs, l.height), half);
@@ -257,16 +251,33 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
   const auto xb = WrapIndex(di, hn::Add(x0, one), l.width, t.sampler.wrap_s);
   const auto ya = WrapIndex(di, y0, l.height, t.sampler.wrap_t);
   const auto yb = WrapIndex(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
-  hn::Vec<decltype(du)> t00[4], t10[4], t01[4], t11[4];
-  FetchTexelQuad<kChannels>(du, dec, l, xa, xb, ya, yb, t00, t10, t01, t11);
+  VU raw[4];
+  FetchTexelQuad(du, l, xa, xb, ya, yb, raw);
   // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
   // exact modulo 2^32, and every result here is below 2^32), with one multiply, not two.
   const auto round = hn::Set(du, 32768u);
-  for (size_t c = 0; c < kChannels; ++c) {
-    const auto top = hn::Add(hn::ShiftLeft<8>(t00[c]), hn::Mul(hn::Sub(t10[c], t00[c]), fx));
-    const auto bot = hn::Add(hn::ShiftLeft<8>(t01[c]), hn::Mul(hn::Sub(t11[c], t01[c]), fx));
-    out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy)), round));
+  auto filter = [&](VU t00, VU t10, VU t01, VU t11) {
+    const VU top = hn::Add(hn::ShiftLeft<8>(t00), hn::Mul(hn::Sub(t10, t00), fx));
+    const VU bot = hn::Add(hn::ShiftLeft<8>(t01), hn::Mul(hn::Sub(t11, t01), fx));
+    return hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy));
+  };
+  if (dec.kind == TexelDecode::kLinear) {
+    // The linear decode is x * 257, and filtering is linear: the bytes are filtered and the
+    // sum scaled once, 257 X = (X << 8) + X — the same integer below 2^32 (X < 255 * 2^16).
+    for (size_t c = 0; c < kChannels; ++c) {
+      auto channel = [&](VU texel) { return hn::And(hn::ShiftRightSame(texel, int(8 * c)), hn::BitCast(du, byte)); };
+      const VU x = filter(channel(raw[0]), channel(raw[1]), channel(raw[2]), channel(raw[3]));
+      out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::ShiftLeft<8>(x), x), round));
+    }
+    return;
   }
+  VU t00[4], t10[4], t01[4], t11[4];
+  DecodeTexels<kChannels>(du, dec, raw[0], t00);
+  DecodeTexels<kChannels>(du, dec, raw[1], t10);
+  DecodeTexels<kChannels>(du, dec, raw[2], t01);
+  DecodeTexels<kChannels>(du, dec, raw[3], t11);
+  for (size_t c = 0; c < kChannels; ++c)
+    out[c] = hn::ShiftRight<16>(hn::Add(filter(t00[c], t10[c], t01[c], t11[c]), round));
 }
 
 // Level lv for every lane: bilinear where `linear`, nearest elsewhere.
