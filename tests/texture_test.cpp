@@ -411,6 +411,20 @@ TEST(Lod, KnownDerivatives) {
   EXPECT_EQ(mixed, simd::lodFixed8(nan, 0, t, 0, 256, 256));
 }
 
+// The SIMD kernel's LOD relies on it: wherever every lane magnifies (rho^2 <= 1) it takes 0 for
+// the LOD, which only holds if no such rho^2 gives a positive one. Every float from the
+// clamp's low end 2^-35 to 1.
+TEST(Lod, MagnificationIsNeverPositive) {
+  const uint32_t first = simd::floatToBits(2.9103830e-11f), last = simd::floatToBits(1.0f);
+  ASSERT_EQ(simd::bitsToFloat(first), std::exp2(-35.0f));
+  uint32_t positive = 0, example = 0;
+  for (uint32_t b = first; b <= last; ++b)
+    if (simd::lodOfRho2(simd::bitsToFloat(b)) > 0) positive++, example = b;
+  EXPECT_EQ(positive, 0u) << "e.g. rho2 = " << simd::bitsToFloat(example);
+  EXPECT_EQ(simd::lodOfRho2(1.0f), 0);
+  EXPECT_GT(simd::lodOfRho2(std::nextafter(1.0f, 2.0f) * 1.01f), 0);  // just above: minification
+}
+
 TEST(Lod, AgainstDoubleOnRandomDerivatives) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> e(-8.0, 8.0), s(-1.0, 1.0);

@@ -21,6 +21,8 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// lodFixed8() per lane, but 0 in every lane where every lane gives <= 0 (magnification): the
+// same samples (SampleTexture reads only the sign of a magnified lane's LOD).
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE hn::Vec<hn::RebindToSigned<D>> LodFixed8(D d, V dudx, V dvdx, V dudy, V dvdy,
                                                     int32_t width, int32_t height) {
@@ -31,6 +33,9 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> LodFixed8(D d, V dudx, V dvdx, V dudy,
   const V lx = hn::Add(hn::Mul(ax, ax), hn::Mul(bx, bx));
   const V ly = hn::Add(hn::Mul(ay, ay), hn::Mul(by, by));
   const V rho2 = ClampHigh(ClampLow(ClampLow(lx, ly), hn::Set(d, 2.9103830e-11f)), hn::Set(d, 3.4359738e10f));
+  // Every lane magnified: lodFixed8() <= 0 in each (lodOfRho2), and the sampler reads no more
+  // of a magnified lane's LOD, so 0 stands for it without the log2 (and its division).
+  if (hn::AllTrue(d, hn::Le(rho2, hn::Set(d, 1.0f)))) return hn::Zero(di);
   const V lambda = hn::Mul(Log2(d, rho2), hn::Set(d, 0.5f));
   return hn::ConvertTo(di, hn::Mul(lambda, hn::Set(d, 256.0f)));
 }

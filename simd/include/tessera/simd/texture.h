@@ -54,6 +54,15 @@ struct TextureView {
   SamplerState sampler;
 };
 
+// lambda = log2(rho) = log2(rho^2) / 2 in 8.8 fixed point, truncated toward zero, for rho2 in
+// [2^-35, 2^35]. Every rho2 <= 1 (magnification) gives a result <= 0 — checked for all floats
+// in [2^-35, 1] (Lod.MagnificationIsNeverPositive) — and a sampler reads no more of a
+// magnified lane's LOD than that: the SIMD kernel skips the log2 where every lane magnifies.
+inline int32_t lodOfRho2(float rho2) {
+  const float lambda = detLog2(rho2) * 0.5f;
+  return static_cast<int32_t>(lambda * 256.0f);
+}
+
 // Mip level selection in 8.8 fixed point: lambda = log2(rho), rho = the longer of the two
 // screen-axis footprints in level-0 texels; du*, dv* are uv differences across the 2x2 quad.
 inline int32_t lodFixed8(float dudx, float dvdx, float dudy, float dvdy, int32_t width,
@@ -67,8 +76,7 @@ inline int32_t lodFixed8(float dudx, float dvdx, float dudy, float dvdy, int32_t
   // log2 needs a positive normal input; the clamp range keeps lambda in [-64, 64] (NaN -> low).
   rho2 = rho2 > 2.9103830e-11f ? rho2 : 2.9103830e-11f;  // 2^-35
   rho2 = rho2 < 3.4359738e10f ? rho2 : 3.4359738e10f;    // 2^35
-  const float lambda = detLog2(rho2) * 0.5f;
-  return static_cast<int32_t>(lambda * 256.0f);  // truncation toward zero
+  return lodOfRho2(rho2);
 }
 
 // Texel index on one axis into [0, n). The callers' indices come from reduceCoord, so they
