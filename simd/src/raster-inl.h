@@ -78,29 +78,35 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
   if (p.texture) {
     const int32_t k = p.uv_varying;
     const VF u = varying(k), v = varying(k + 1);
-    VF q00[2], q10[2], q01[2];
-    if constexpr (BlockShape<D>::kHoldsQuads) {
-      if (quads_in_lanes) {
-        VI quad[3];
-        QuadLanes(d, quad);
-        VF* q[3] = {q00, q10, q01};
-        for (int j = 0; j < 3; ++j) {
-          const auto from = hn::IndicesFromVec(d, quad[j]);
-          q[j][0] = hn::TableLookupLanes(u, from);
-          q[j][1] = hn::TableLookupLanes(v, from);
+    // The LOD, from the uv at the quad's corners, unless the sampler reads none: no mipmaps,
+    // and the same filter for magnification and minification.
+    const SamplerState& sampler = p.texture->sampler;
+    VI lod8 = hn::Zero(di);
+    if (sampler.mip != MipMode::kNone || sampler.mag_linear != sampler.min_linear) {
+      VF q00[2], q10[2], q01[2];
+      if constexpr (BlockShape<D>::kHoldsQuads) {
+        if (quads_in_lanes) {
+          VI quad[3];
+          QuadLanes(d, quad);
+          VF* q[3] = {q00, q10, q01};
+          for (int j = 0; j < 3; ++j) {
+            const auto from = hn::IndicesFromVec(d, quad[j]);
+            q[j][0] = hn::TableLookupLanes(u, from);
+            q[j][1] = hn::TableLookupLanes(v, from);
+          }
         }
       }
+      if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
+        const VI one = hn::Set(di, 1);
+        const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
+        QuadUv(d, tri, k, qx, qy, q00);
+        QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
+        QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
+      }
+      const TexLevel& base = p.texture->levels[0];
+      lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]), hn::Sub(q01[0], q00[0]),
+                       hn::Sub(q01[1], q00[1]), base.width, base.height);
     }
-    if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
-      const VI one = hn::Set(di, 1);
-      const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
-      QuadUv(d, tri, k, qx, qy, q00);
-      QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
-      QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
-    }
-    const TexLevel& base = p.texture->levels[0];
-    const VI lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]),
-                              hn::Sub(q01[0], q00[0]), hn::Sub(q01[1], q00[1]), base.width, base.height);
     VU texel[4];
     SampleTexture<kAlbedo>(d, *p.texture, TexelDecode(*p.texture), u, v, lod8, pass, texel);
     for (size_t c = 0; c < kAlbedo; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
