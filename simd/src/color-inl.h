@@ -41,8 +41,8 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> SrgbEncodeIndex(D d, hn::Vec<D> c) {
   return hn::ConvertTo(di, hn::Add(hn::Mul(s, hn::Set(d, 4096.0f)), hn::Set(d, 0.5f)));
 }
 
-// unorm16ToFloat() per lane, without a division (a 16-lane division is a fifth of the
-// divider's work in a textured pixel): x / 65535 = x 2^-16 (1 + 2^-16 + 2^-32 + ...), and the
+// unorm16ToFloat() per lane, without a division (four fewer per textured vector, on the way
+// from the texels to the shading): x / 65535 = x 2^-16 (1 + 2^-16 + 2^-32 + ...), and the
 // first three terms summed in this order (each product exact: a power-of-two scaling) round
 // to the correctly rounded quotient for every x < 2^16 — all 65536 checked by
 // Unorm16MatchesScalar. Lanes at or above 2^16 are outside the contract.

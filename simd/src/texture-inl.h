@@ -146,8 +146,9 @@ struct TexelDecode {
   }
 };
 
-// The four channels of raw texels as 16-bit unorm, through the view's tables. The linear
-// table is x * 257 by construction, so it is computed instead of gathered (alpha always is).
+// The first kChannels channels (RGBA, or RGB) of raw texels as 16-bit unorm, through the
+// view's tables. The linear table is x * 257 by construction, so it is computed instead of
+// gathered (alpha always is).
 template <size_t kChannels, class DU>
 HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, hn::Vec<DU> out[4]) {
   const hn::RebindToSigned<DU> di;
