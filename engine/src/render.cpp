@@ -90,10 +90,11 @@ FrameMemory::FrameMemory(size_t bytes) : size_(bytes) {
   if (!bytes) return;
   constexpr size_t kHugePage = size_t(2) << 20;
   const size_t align = bytes >= kHugePage ? kHugePage : 64;
-  void* p = std::aligned_alloc(align, (bytes + align - 1) / align * align);
+  const size_t rounded = (bytes + align - 1) / align * align;  // aligned_alloc wants a multiple
+  void* p = std::aligned_alloc(align, rounded);
   if (!p) throw std::bad_alloc();
 #ifdef __linux__
-  if (align == kHugePage) madvise(p, (bytes + align - 1) / align * align, MADV_HUGEPAGE);  // advice only
+  if (align == kHugePage) madvise(p, rounded, MADV_HUGEPAGE);  // advice only
 #endif
   std::memset(p, 0, bytes);
   data_ = static_cast<uint8_t*>(p);
