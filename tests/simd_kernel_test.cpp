@@ -50,6 +50,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -853,24 +854,54 @@ int32_t texLod(Gen& g, int32_t levels, int32_t previous) {
   return previous;  // runs of lanes on one LOD, as inside a triangle
 }
 
+// What a sampler and a texture are, for failure messages.
+std::string describeSampler(const simd::TextureView& view) {
+  std::ostringstream s;
+  s << view.levels[0].width << "x" << view.levels[0].height << " texture, wrap " << int(view.sampler.wrap_s) << "/"
+    << int(view.sampler.wrap_t) << ", mip " << int(view.sampler.mip) << ", mag/min linear " << view.sampler.mag_linear
+    << view.sampler.min_linear << (view.rgb_lut == simd::srgbDecodeTable() ? ", sRGB" : ", linear");
+  return s.str();
+}
+
+// sample_array against sampleArrayTwin over [first, first + n) of the samples, with the
+// output planes `n + 2` apart and guard words around them.
+void expectSameSamples(const simd::Kernels* kernels, const simd::TextureView& view, const std::vector<float>& u,
+                       const std::vector<float>& v, const std::vector<int32_t>& lod, size_t first, size_t n) {
+  const size_t stride = n + 2;
+  std::vector<uint32_t> want(4 * stride + 1, 0xDEADBEEFu), got(want);
+  simd::sampleArrayTwin(view, &u[first], &v[first], &lod[first], n, want.data(), stride);
+  kernels->sample_array(view, &u[first], &v[first], &lod[first], n, got.data(), stride);
+  for (size_t i = 0; i < want.size(); ++i) {
+    const size_t s = std::min(first + i % stride, u.size() - 1);
+    ASSERT_EQ(want[i], got[i]) << describeSampler(view) << ": channel " << i / stride << " of sample " << s << " (u "
+                               << describe(u[s]) << ", v " << describe(v[s]) << ", lod8 " << lod[s] << ")";
+  }
+}
+
+// Every wrap mode, mip mode, filter pair and decode in turn: `combo` in [0, kSamplerCombos).
+constexpr int kSamplerCombos = 3 * 3 * 3 * 4 * 2;
+void setSampler(simd::TextureView* view, int combo) {
+  const simd::Wrap wraps[] = {simd::Wrap::kRepeat, simd::Wrap::kClampToEdge, simd::Wrap::kMirroredRepeat};
+  const simd::MipMode mips[] = {simd::MipMode::kNone, simd::MipMode::kNearest, simd::MipMode::kLinear};
+  view->sampler.wrap_s = wraps[combo % 3];
+  view->sampler.wrap_t = wraps[combo / 3 % 3];
+  view->sampler.mip = mips[combo / 9 % 3];
+  view->sampler.mag_linear = (combo / 27 & 1) != 0;
+  view->sampler.min_linear = (combo / 27 & 2) != 0;
+  view->rgb_lut = combo / 108 ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+}
+
 TEST_P(Kernels, TextureMatchesScalar) {
   const simd::Kernels* kernels = k();
   ASSERT_NE(kernels, nullptr);
   Gen g(89012);
   const int32_t sizes[][2] = {{1, 1}, {1, 7}, {5, 3}, {8, 8}, {17, 9}, {64, 32}, {3, 128}};
-  const simd::Wrap wraps[] = {simd::Wrap::kRepeat, simd::Wrap::kClampToEdge, simd::Wrap::kMirroredRepeat};
-  const simd::MipMode mips[] = {simd::MipMode::kNone, simd::MipMode::kNearest, simd::MipMode::kLinear};
   const size_t kSamples = 600;
   for (const auto& size : sizes) {
     const std::unique_ptr<TestTexture> tex = makeTexture(g, size[0], size[1]);
     simd::TextureView view = tex->view;
-    for (int combo = 0; combo < 3 * 3 * 3 * 4 * 2; ++combo) {
-      view.sampler.wrap_s = wraps[combo % 3];
-      view.sampler.wrap_t = wraps[combo / 3 % 3];
-      view.sampler.mip = mips[combo / 9 % 3];
-      view.sampler.mag_linear = (combo / 27 & 1) != 0;
-      view.sampler.min_linear = (combo / 27 & 2) != 0;
-      view.rgb_lut = combo / 108 ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+    for (int combo = 0; combo < kSamplerCombos; ++combo) {
+      setSampler(&view, combo);
       std::vector<float> u(kSamples), v(kSamples);
       std::vector<int32_t> lod(kSamples);
       int32_t previous = 0;
@@ -887,21 +918,45 @@ TEST_P(Kernels, TextureMatchesScalar) {
       size_t pos = 0, which = 0;
       while (pos < kSamples) {
         const size_t n = std::min(kLengths[which++ % std::size(kLengths)], kSamples - pos);
-        const size_t stride = n + 2;
-        std::vector<uint32_t> want(4 * stride + 1, 0xDEADBEEFu), got(want);
-        simd::sampleArrayTwin(view, &u[pos], &v[pos], &lod[pos], n, want.data(), stride);
-        kernels->sample_array(view, &u[pos], &v[pos], &lod[pos], n, got.data(), stride);
-        for (size_t i = 0; i < want.size(); ++i) {
-          const size_t s = pos + i % stride;
-          ASSERT_EQ(want[i], got[i]) << size[0] << "x" << size[1] << " texture, wrap " << int(view.sampler.wrap_s)
-                                     << "/" << int(view.sampler.wrap_t) << ", mip " << int(view.sampler.mip)
-                                     << ", mag/min linear " << view.sampler.mag_linear << view.sampler.min_linear
-                                     << (view.rgb_lut == simd::srgbDecodeTable() ? ", sRGB" : ", linear")
-                                     << ": channel " << i / stride << " of sample " << s << " (u " << describe(u[std::min(s, kSamples - 1)])
-                                     << ", v " << describe(v[std::min(s, kSamples - 1)]) << ", lod8 " << lod[std::min(s, kSamples - 1)] << ")";
-        }
+        expectSameSamples(kernels, view, u, v, lod, pos, n);
+        if (HasFatalFailure()) return;
         pos += n;
       }
+    }
+  }
+}
+
+// Vectors whose lanes sample a few neighbouring texels of one level, as in a block of pixels
+// (the fast path fetches such footprints from the texel blocks they lie in, not by gathers):
+// groups of 64 samples spread over 0 to 6 texels around a centre anywhere on the level, on
+// its borders and across its wrap.
+TEST_P(Kernels, TextureOfNearbyLanesMatchesScalar) {
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(4471);
+  const int32_t sizes[][2] = {{1, 1}, {2, 9}, {5, 3}, {8, 8}, {17, 9}, {64, 32}, {3, 128}, {33, 65}};
+  constexpr size_t kGroup = 64, kGroups = 24;
+  for (const auto& size : sizes) {
+    const std::unique_ptr<TestTexture> tex = makeTexture(g, size[0], size[1]);
+    simd::TextureView view = tex->view;
+    for (int combo = 0; combo < kSamplerCombos; ++combo) {
+      setSampler(&view, combo);
+      std::vector<float> u(kGroup * kGroups), v(u.size());
+      std::vector<int32_t> lod(u.size());
+      for (size_t group = 0; group < kGroups; ++group) {
+        const int32_t level = int32_t(g.below(uint32_t(tex->levels.size())));
+        const simd::TexLevel& l = tex->levels[size_t(level)];
+        const float cu = texCoord(g, l.width), cv = texCoord(g, l.height);
+        const float spread = g.pick({0.0f, 0.5f, 1.0f, 2.0f, 3.0f, 6.0f});
+        const int32_t at = level * 256 + int32_t(g.pick({-300, -1, 0, 1, 100, 255}));
+        for (size_t i = group * kGroup; i < (group + 1) * kGroup; ++i) {
+          u[i] = cu + g.in(-spread, spread) / float(l.width);
+          v[i] = cv + g.in(-spread, spread) / float(l.height);
+          lod[i] = at;
+        }
+      }
+      expectSameSamples(kernels, view, u, v, lod, 0, u.size());
+      if (HasFatalFailure()) return;
     }
   }
 }
