@@ -84,7 +84,13 @@ HWY_INLINE V Exp2(D d, V y) {
 // detPowProducts() per lane: n and cutoff are the same for every lane.
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V PowProducts(D d, V x, int32_t n, float cutoff) {
-  V base = x, r = x;
+  // Lanes at or below the cutoff (or NaN) give 0 and take 1 as their base meanwhile: their
+  // powers would be denormal, and each product with a denormal result takes a microcode
+  // assist on x86 (the scalar twin returns before multiplying). Above it, the powers are
+  // at least 2^-100: the same products.
+  const auto above = hn::Gt(x, hn::Set(d, cutoff));
+  const V one = hn::Set(d, 1.0f);
+  V base = hn::IfThenElse(above, x, one), r = base;
   bool started = false;
   for (int32_t k = n;;) {
     if (k & 1) {
@@ -95,8 +101,8 @@ HWY_INLINE V PowProducts(D d, V x, int32_t n, float cutoff) {
     if (k == 0) break;
     base = hn::Mul(base, base);
   }
-  r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
-  return hn::IfThenElse(hn::Gt(x, hn::Set(d, cutoff)), r, hn::Zero(d));
+  r = hn::IfThenElse(hn::Lt(x, one), r, one);
+  return hn::IfThenElseZero(above, r);
 }
 
 // detPow() per lane: x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1 gives 1.
