@@ -16,6 +16,9 @@ tessera_add_test(raster_test raster_test.cpp)
 tessera_add_test(shading_test shading_test.cpp)
 tessera_add_test(texture_test texture_test.cpp)
 tessera_add_test(golden_test golden_test.cpp)
+# writePng read back by libstb's stb_image.
+tessera_add_test(image_io_test image_io_test.cpp)
+target_link_libraries(image_io_test PRIVATE PkgConfig::STB)
 
 if(TARGET tessera-render)
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera-render>)
