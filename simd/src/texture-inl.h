@@ -262,17 +262,33 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
   // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
   // exact modulo 2^32, and every result here is below 2^32), with one multiply, not two.
   const auto round = hn::Set(du, 32768u);
-  auto filter = [&](VU t00, VU t10, VU t01, VU t11) {
-    const VU top = hn::Add(hn::ShiftLeft<8>(t00), hn::Mul(hn::Sub(t10, t00), fx));
-    const VU bot = hn::Add(hn::ShiftLeft<8>(t01), hn::Mul(hn::Sub(t11, t01), fx));
-    return hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy));
-  };
+  auto across = [&](VU a, VU b) { return hn::Add(hn::ShiftLeft<8>(a), hn::Mul(hn::Sub(b, a), fx)); };
+  auto down = [&](VU top, VU bot) { return hn::Add(hn::ShiftLeft<8>(top), hn::Mul(hn::Sub(bot, top), fy)); };
+  auto filter = [&](VU t00, VU t10, VU t01, VU t11) { return down(across(t00, t10), across(t01, t11)); };
   if (dec.kind == TexelDecode::kLinear) {
     // The linear decode is x * 257, and filtering is linear: the bytes are filtered and the
     // sum scaled once, 257 X = (X << 8) + X — the same integer below 2^32 (X < 255 * 2^16).
+    // Across, R and B (G and A) go together, one in each 16-bit half: each half's
+    // a * 256 + f * (b - a) lies in [0, 65280], so the 32-bit result (exact modulo 2^32) is
+    // the two halves' own side by side.
+    const VU pairs = hn::Set(du, 0x00FF00FFu), half = hn::Set(du, 0xFFFFu);
+    VU top[4], bot[4];
+    auto split = [&](VU t, VU b, size_t c) {
+      top[c] = hn::And(t, half), top[c + 2] = hn::ShiftRight<16>(t);
+      bot[c] = hn::And(b, half), bot[c + 2] = hn::ShiftRight<16>(b);
+    };
+    auto rb = [&](VU texel) { return hn::And(texel, pairs); };
+    split(across(rb(raw[0]), rb(raw[1])), across(rb(raw[2]), rb(raw[3])), 0);
+    if constexpr (kChannels == 4) {
+      auto ga = [&](VU texel) { return hn::And(hn::ShiftRight<8>(texel), pairs); };
+      split(across(ga(raw[0]), ga(raw[1])), across(ga(raw[2]), ga(raw[3])), 1);
+    } else {
+      auto g = [&](VU texel) { return hn::And(hn::ShiftRight<8>(texel), hn::BitCast(du, byte)); };
+      top[1] = across(g(raw[0]), g(raw[1]));
+      bot[1] = across(g(raw[2]), g(raw[3]));
+    }
     for (size_t c = 0; c < kChannels; ++c) {
-      auto channel = [&](VU texel) { return hn::And(hn::ShiftRightSame(texel, int(8 * c)), hn::BitCast(du, byte)); };
-      const VU x = filter(channel(raw[0]), channel(raw[1]), channel(raw[2]), channel(raw[3]));
+      const VU x = down(top[c], bot[c]);
       out[c] = hn::ShiftRight<16>(hn::Add(hn::Add(hn::ShiftLeft<8>(x), x), round));
     }
     return;
