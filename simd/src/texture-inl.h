@@ -76,6 +76,18 @@ HWY_INLINE VI WrapIndex(DI di, VI i, int32_t n, Wrap wrap) {
   return zero;
 }
 
+// WrapIndex of an index from a ReduceCoord coordinate that can leave [0, n) on one side only:
+// below (kBelow: at least -1, as bilinear's first texel) or above (at most n, as its second
+// and nearest's texel). For REPEAT, whose coordinates lie in [0, 1], one fix-up then gives
+// the same index as WrapIndex's two.
+template <bool kBelow, class DI, class VI = hn::Vec<DI>>
+HWY_INLINE VI WrapOneSide(DI di, VI i, int32_t n, Wrap wrap) {
+  if (wrap != Wrap::kRepeat) return WrapIndex(di, i, n, wrap);
+  const VI vn = hn::Set(di, n);
+  if constexpr (kBelow) return hn::IfThenElse(hn::Lt(i, hn::Zero(di)), hn::Add(i, vn), i);
+  return hn::IfThenElse(hn::Lt(i, vn), i, hn::Sub(i, vn));
+}
+
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) {
   const hn::RebindToSigned<D> di;
@@ -189,8 +201,8 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
-  const auto x = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width)), l.width, t.sampler.wrap_s);
-  const auto y = WrapIndex(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height)), l.height, t.sampler.wrap_t);
+  const auto x = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width)), l.width, t.sampler.wrap_s);
+  const auto y = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height)), l.height, t.sampler.wrap_t);
   FetchTexels<kChannels>(du, dec, l, x, y, out);
 }
 
@@ -253,10 +265,10 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
   const auto byte = hn::Set(di, 255);
   const auto fx = hn::BitCast(du, hn::And(sx, byte)), fy = hn::BitCast(du, hn::And(sy, byte));
   const auto one = hn::Set(di, 1);
-  const auto xa = WrapIndex(di, x0, l.width, t.sampler.wrap_s);
-  const auto xb = WrapIndex(di, hn::Add(x0, one), l.width, t.sampler.wrap_s);
-  const auto ya = WrapIndex(di, y0, l.height, t.sampler.wrap_t);
-  const auto yb = WrapIndex(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
+  const auto xa = WrapOneSide<true>(di, x0, l.width, t.sampler.wrap_s);
+  const auto xb = WrapOneSide<false>(di, hn::Add(x0, one), l.width, t.sampler.wrap_s);
+  const auto ya = WrapOneSide<true>(di, y0, l.height, t.sampler.wrap_t);
+  const auto yb = WrapOneSide<false>(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
   VU raw[4];
   FetchTexelQuad(du, l, xa, xb, ya, yb, raw);
   // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
