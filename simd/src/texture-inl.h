@@ -206,46 +206,12 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
   FetchTexels<kChannels>(du, dec, l, x, y, out);
 }
 
-#if HWY_TARGET <= HWY_AVX3
-// One row of a bilinear footprint, texels (xa, y) and (xb, y), for 16 lanes: where xb's texel
-// follows xa's in memory (the same block row, no wrap: three lanes in four) one 64-bit load
-// fetches both, half the gathered elements; AVX-512's masked gathers then fetch only the
-// other lanes' second texel, and the first texel of a lane sitting on the level's very last
-// texel, whose 64-bit load would end past the level.
-HWY_INLINE void FetchTexelRow(const TexLevel& l, __m512i xa, __m512i xb, __m512i y, __m512i* left,
-                              __m512i* right) {
-  const hn::Full512<int32_t> di;
-  const __m512i a = TexelIndex(l, hn::Vec512<int32_t>{xa}, hn::Vec512<int32_t>{y}).raw;
-  const __m512i b = TexelIndex(l, hn::Vec512<int32_t>{xb}, hn::Vec512<int32_t>{y}).raw;
-  const __mmask16 pair = _mm512_cmpeq_epi32_mask(b, _mm512_add_epi32(a, _mm512_set1_epi32(1)));
-  const __mmask16 safe =
-      _mm512_cmplt_epi32_mask(a, _mm512_set1_epi32(int32_t(paddedTexels(l.width, l.height)) - 1));
-  const void* base = l.rgba;
-  const __m512i zero = _mm512_setzero_si512();
-  const __m512i lo = _mm512_mask_i32gather_epi64(zero, __mmask8(safe), _mm512_castsi512_si256(a), base, 4);
-  const __m512i hi = _mm512_mask_i32gather_epi64(zero, __mmask8(safe >> 8), _mm512_extracti64x4_epi64(a, 1), base, 4);
-  HWY_ALIGN static constexpr int32_t kEven[16] = {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30};
-  HWY_ALIGN static constexpr int32_t kOdd[16] = {1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31};
-  __m512i first = _mm512_permutex2var_epi32(lo, hn::Load(di, kEven).raw, hi);
-  __m512i second = _mm512_permutex2var_epi32(lo, hn::Load(di, kOdd).raw, hi);
-  if (__mmask16(~safe)) first = _mm512_mask_i32gather_epi32(first, __mmask16(~safe), a, base, 4);
-  if (__mmask16(~pair)) second = _mm512_mask_i32gather_epi32(second, __mmask16(~pair), b, base, 4);
-  *left = first;
-  *right = second;
-}
-#endif
-
-// The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11): per row one 64-bit gather of
-// the pairs in one block row on AVX-512 (above), four 32-bit gathers elsewhere.
+// The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11), by four 32-bit gathers.
+// (Measured on AVX3_DL: a 64-bit gather of each texel with its right neighbour, where both
+// lie in one block row, and masked gathers for the other lanes, took 1-2.5 % longer per
+// textured frame: in a block of 4x4 pixels some lane nearly always straddles two blocks.)
 template <class DU, class VI>
 HWY_INLINE void FetchTexelQuad(DU du, const TexLevel& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
-#if HWY_TARGET <= HWY_AVX3
-  if constexpr (hn::MaxLanes(DU()) == 16) {
-    FetchTexelRow(l, xa.raw, xb.raw, ya.raw, &raw[0].raw, &raw[1].raw);
-    FetchTexelRow(l, xa.raw, xb.raw, yb.raw, &raw[2].raw, &raw[3].raw);
-    return;
-  }
-#endif
   raw[0] = GatherTexels(du, l, xa, ya);
   raw[1] = GatherTexels(du, l, xb, ya);
   raw[2] = GatherTexels(du, l, xa, yb);
