@@ -926,10 +926,10 @@ TEST_P(Kernels, TextureMatchesScalar) {
   }
 }
 
-// Vectors whose lanes sample a few neighbouring texels of one level, as in a block of pixels
-// (the fast path fetches such footprints from the texel blocks they lie in, not by gathers):
-// groups of 64 samples spread over 0 to 6 texels around a centre anywhere on the level, on
-// its borders and across its wrap.
+// Vectors whose lanes sample a few neighbouring texels of one level, as a block of pixels
+// does — what any fetch that exploits neighbouring lanes (texel pairs, whole blocks) must get
+// right, and what random samples rarely make: groups of 64 samples spread over 0 to 6 texels
+// around a centre anywhere on the level, on its borders and across its wrap.
 TEST_P(Kernels, TextureOfNearbyLanesMatchesScalar) {
   const simd::Kernels* kernels = k();
   ASSERT_NE(kernels, nullptr);
