@@ -58,6 +58,7 @@ Status writePng(const char* path, const FramebufferView& fb) {
   if (!path || !fb.color || fb.width < 1 || fb.height < 1)
     return Status::failure("writePng: invalid framebuffer or path");
   const std::string name = std::string("'") + path + "'";
+  const auto out_of_memory = [&] { return Status::failure("writePng " + name + ": out of memory"); };
   const size_t row_bytes = size_t(fb.width) * 4;
   std::vector<uint8_t> filtered, png;
   std::vector<uint8_t> rows[2];  // this row and the one above, as RGBA
@@ -66,7 +67,7 @@ Status writePng(const char* path, const FramebufferView& fb) {
     rows[0].assign(row_bytes, 0);
     rows[1].assign(row_bytes, 0);
   } catch (const std::bad_alloc&) {
-    return Status::failure("writePng " + name + ": out of memory");
+    return out_of_memory();
   }
   const bool bgra = fb.format == PixelFormat::kBGRA8;
   for (int y = 0; y < fb.height; ++y) {
@@ -89,7 +90,7 @@ Status writePng(const char* path, const FramebufferView& fb) {
   int zlen = 0;
   const std::unique_ptr<unsigned char, void (*)(void*)> z(
       stbi_zlib_compress(filtered.data(), int(filtered.size()), &zlen, kDeflateQuality), std::free);
-  if (!z) return Status::failure("writePng " + name + ": out of memory");
+  if (!z) return out_of_memory();
   try {
     png.reserve(size_t(zlen) + 64);
     static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
@@ -102,7 +103,7 @@ Status writePng(const char* path, const FramebufferView& fb) {
     putChunk(&png, "IDAT", z.get(), size_t(zlen));
     putChunk(&png, "IEND", nullptr, 0);
   } catch (const std::bad_alloc&) {
-    return Status::failure("writePng " + name + ": out of memory");
+    return out_of_memory();
   }
   FILE* f = std::fopen(path, "wb");
   if (!f) return Status::failure("cannot write PNG " + name);

@@ -105,14 +105,24 @@ HWY_INLINE V PowProducts(D d, V x, int32_t n, float cutoff) {
   return hn::IfThenElseZero(above, r);
 }
 
-// detPow() per lane: x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1 gives 1.
-template <class D, class V = hn::Vec<D>>
-HWY_INLINE V Pow(D d, V x, float n) {
-  if (powByProducts(n)) return PowProducts(d, x, static_cast<int32_t>(n), powCutoff(n));
-  V r = Exp2(d, hn::Mul(hn::Set(d, n), Log2(d, x)));
-  r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
-  return hn::IfThenElse(hn::Gt(x, hn::Zero(d)), r, hn::Zero(d));
-}
+// detPow() per lane for one exponent n: x^n, x in [0, 1]: x <= 0 (or NaN) gives 0, x >= 1
+// gives 1. detPow()'s choice of method, and the cutoff, made once for every vector it takes.
+class PowOf {
+ public:
+  explicit PowOf(float n) : n_(n), by_products_(powByProducts(n)), cutoff_(by_products_ ? powCutoff(n) : 0.0f) {}
+  template <class D, class V = hn::Vec<D>>
+  HWY_INLINE V operator()(D d, V x) const {
+    if (by_products_) return PowProducts(d, x, static_cast<int32_t>(n_), cutoff_);
+    V r = Exp2(d, hn::Mul(hn::Set(d, n_), Log2(d, x)));
+    r = hn::IfThenElse(hn::Lt(x, hn::Set(d, 1.0f)), r, hn::Set(d, 1.0f));
+    return hn::IfThenElse(hn::Gt(x, hn::Zero(d)), r, hn::Zero(d));
+  }
+
+ private:
+  float n_;
+  bool by_products_;
+  float cutoff_;
+};
 
 }  // namespace tessera::simd::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();

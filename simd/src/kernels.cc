@@ -19,16 +19,13 @@ namespace tessera::simd::HWY_NAMESPACE {
 using DF = hn::ScalableTag<float>;
 using VF = hn::Vec<DF>;
 
-// Pow's choice of method and its cutoff made once per array, as PhongLight does per span.
 void PowArray(const float* x, float n, float* out, size_t count) {
   const DF d;
   const size_t lanes = hn::Lanes(d);
-  const bool by_products = powByProducts(n);
-  const float cutoff = by_products ? powCutoff(n) : 0.0f;
-  auto pow = [&](hn::Vec<DF> v) { return by_products ? PowProducts(d, v, int32_t(n), cutoff) : Pow(d, v, n); };
+  const PowOf pow(n);
   size_t i = 0;
-  for (; i + lanes <= count; i += lanes) hn::StoreU(pow(hn::LoadU(d, x + i)), d, out + i);
-  for (; i < count; ++i) out[i] = hn::GetLane(pow(hn::Set(d, x[i])));
+  for (; i + lanes <= count; i += lanes) hn::StoreU(pow(d, hn::LoadU(d, x + i)), d, out + i);
+  for (; i < count; ++i) out[i] = hn::GetLane(pow(d, hn::Set(d, x[i])));
 }
 
 template <class F>

@@ -47,8 +47,7 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
   const V eye_inv = hn::IfThenElse(hn::Gt(eye_dist, hn::Zero(d)), hn::Div(one, eye_dist), hn::Zero(d));
   for (int i = 0; i < 3; ++i) v[i] = hn::Mul(v[i], eye_inv);
   for (int c = 0; c < 3; ++c) d_out[c] = s_out[c] = hn::Zero(d);
-  const bool by_products = powByProducts(lp.shininess);  // detPow()'s choice, made once
-  const float cutoff = by_products ? powCutoff(lp.shininess) : 0.0f;
+  const PowOf pow(lp.shininess);
   for (int32_t li = 0; li < lp.light_count; ++li) {
     const ShadeLight& light = lp.lights[li];
     V l[3];
@@ -82,8 +81,7 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
     for (int i = 0; i < 3; ++i) r[i] = hn::Sub(hn::Mul(two_ndotl, n[i]), l[i]);
     const V rdotv = Dot3(r, v);
     const V x = ClampLow(rdotv, hn::Zero(d));
-    const V spec = hn::Mul(hn::Set(d, lp.ks), by_products ? PowProducts(d, x, int32_t(lp.shininess), cutoff)
-                                                          : Pow(d, x, lp.shininess));
+    const V spec = hn::Mul(hn::Set(d, lp.ks), pow(d, x));
     const V diff = hn::Mul(hn::Set(d, lp.kd), ndotl);
     for (int c = 0; c < 3; ++c) {
       const V fi = hn::Mul(f_att, hn::Set(d, light.color[c]));
