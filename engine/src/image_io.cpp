@@ -2,7 +2,7 @@
 // libstb (stbi_zlib_compress). stbi_write_png would pick a filter per row by trying all five
 // and read its settings from process-wide globals: measured on 1080p frames (Duck, the demo
 // scene, DamagedHelmet), Paeth on every row and quality 5 encode in 60 % of its time
-// (100 vs 165 ms), with files 0.4-3.5 % larger.
+// (102-125 vs 166-200 ms), with files 0.4-3.5 % larger.
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
