@@ -415,6 +415,8 @@ TEST_P(Kernels, CullMatchesScalar) {
     p.cull_back = g.chance(0.5f);
     p.mirrored = g.chance(0.5f);
     const size_t count = g.below(700) + 1;  // any length: blocks of 64, vectors, remainders
+    // The arrays hold a window of the vertices from `first` on (indices count from 0).
+    const uint32_t first = config % 3 == 0 ? 0 : g.below(1u << 30);
     std::vector<int32_t> words(3 * count * kStride + 1, 0x5A5A5A5A);
     std::vector<uint32_t> indices(3 * count);
     std::vector<bool> tiny(count);
@@ -449,11 +451,11 @@ TEST_P(Kernels, CullMatchesScalar) {
         words[v * kStride + 1] = x;
         words[v * kStride + 3] = y;
         words[v * kStride + 4] = shared | (g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0);  // outcode
-        indices[3 * t + k] = v;
+        indices[3 * t + k] = first + v;
       }
     }
     const simd::ScreenVertices v{words.data() + 1, words.data() + 3,
-                                 reinterpret_cast<const uint32_t*>(words.data() + 4), kStride};
+                                 reinterpret_cast<const uint32_t*>(words.data() + 4), kStride, first};
     std::vector<uint8_t> got(count + 1, 0xEE);
     // Every other configuration with boxes: codes must not depend on whether they are asked for.
     const bool with_boxes = config % 2 == 0;
@@ -462,9 +464,9 @@ TEST_P(Kernels, CullMatchesScalar) {
     EXPECT_EQ(got[count], 0xEE) << "wrote past the last code";
     EXPECT_EQ(boxes[count].min_x, 0xEEEE) << "wrote past the last box";
     for (size_t t = 0; t < count; ++t) {
-      const uint32_t* tri = &indices[3 * t];
+      const uint32_t tri[3] = {indices[3 * t] - first, indices[3 * t + 1] - first, indices[3 * t + 2] - first};
       simd::CullBox want_box{};
-      const simd::CullCode want = simd::cullTriangle(v, tri[0], tri[1], tri[2], p, &want_box);
+      const simd::CullCode want = simd::cullTriangle(v, first + tri[0], first + tri[1], first + tri[2], p, &want_box);
       if (with_boxes && want == simd::kCullSetup) {
         const simd::CullBox& b = boxes[t];
         ASSERT_TRUE(b.min_x == want_box.min_x && b.min_y == want_box.min_y && b.max_x == want_box.max_x &&

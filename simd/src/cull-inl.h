@@ -12,10 +12,14 @@
 #define TESSERA_SIMD_CULL_INL_H_
 #endif
 
+#include <cstdint>
+
 #include <hwy/highway.h>
 
 #include "tessera/simd/setup.h"
 #include "tessera/simd/vertex.h"
+
+static_assert(sizeof(tessera::simd::CullBox) == 8, "a box is four 16-bit fields");
 
 HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
@@ -86,13 +90,89 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
                         hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, double(kCullClip)), code));
 }
 
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+#define TESSERA_CULL_GATHERS 1
+// Triangles [0, count - count % N) in groups of N = 2 * Lanes(d), each group's vertex fields
+// fetched by 32-bit gathers (nine per group, where the scalar transposition below loads and
+// converts them one by one) and culled in two halves of double lanes. Returns how many (it
+// stops early where a vertex's word offset would not fit a gather's 32-bit index).
+template <class D>
+HWY_INLINE size_t CullGathered(D d, const uint32_t* indices, size_t count, const ScreenVertices& v,
+                               const CullParams& p, uint8_t* codes, CullBox* boxes) {
+  using V = hn::Vec<D>;
+  const hn::Repartition<int32_t, D> di;  // twice the lanes of d
+  const hn::Half<decltype(di)> dh;       // as many as d
+  const hn::Rebind<uint8_t, decltype(di)> d8;
+  const hn::Rebind<uint64_t, decltype(dh)> d64;
+  using VI = hn::Vec<decltype(di)>;
+  const size_t n = hn::Lanes(di);
+  const int32_t* x = v.x;
+  const int32_t* y = v.y;
+  const int32_t* outcode = reinterpret_cast<const int32_t*>(v.outcode);
+  if (v.stride == 0 || v.stride > size_t(INT32_MAX)) return 0;
+  const hn::RebindToUnsigned<decltype(di)> du;
+  const auto farthest = hn::Set(du, uint32_t(INT32_MAX / v.stride));  // vertices from `first`
+  const VI first = hn::Set(di, int32_t(v.first)), stride = hn::Set(di, int32_t(v.stride)), zero = hn::Zero(di);
+  size_t done = 0;
+  for (; done + n <= count; done += n) {
+    VI idx[3], vx[3], vy[3];
+    hn::LoadInterleaved3(di, reinterpret_cast<const int32_t*>(indices) + 3 * done, idx[0], idx[1], idx[2]);
+    for (VI& i : idx) i = hn::Sub(i, first);
+    const auto far = hn::Or(hn::Or(hn::Gt(hn::BitCast(du, idx[0]), farthest), hn::Gt(hn::BitCast(du, idx[1]), farthest)),
+                            hn::Gt(hn::BitCast(du, idx[2]), farthest));
+    if (!hn::AllFalse(du, far)) break;
+    VI any = zero, all = hn::Set(di, -1);
+    for (int k = 0; k < 3; ++k) {
+      const VI at = hn::Mul(idx[k], stride);
+      vx[k] = hn::GatherIndex(di, x, at);
+      vy[k] = hn::GatherIndex(di, y, at);
+      const VI oc = hn::GatherIndex(di, outcode, at);
+      any = hn::Or(any, oc);
+      all = hn::And(all, oc);
+    }
+    // As below: 2 where the clipper would give nothing, 1 where it clips.
+    const VI gone = hn::Or(all, hn::And(any, hn::Set(di, int32_t(kOutcodeNonFinite))));
+    const VI clip = hn::IfThenElse(hn::Ne(gone, zero), hn::Set(di, 2),
+                                   hn::IfThenElseZero(hn::Ne(any, zero), hn::Set(di, 1)));
+    hn::Vec<decltype(dh)> code32[2];
+    for (int h = 0; h < 2; ++h) {
+      auto half = [&](VI w) { return hn::PromoteTo(d, h ? hn::UpperHalf(dh, w) : hn::LowerHalf(dh, w)); };
+      const V hx[3] = {half(vx[0]), half(vx[1]), half(vx[2])};
+      const V hy[3] = {half(vy[0]), half(vy[1]), half(vy[2])};
+      V b[4];
+      code32[h] = hn::DemoteTo(dh, CullCodes(d, hx, hy, half(clip), p, b));
+      if (!boxes) continue;
+      // (min_x, min_y, max_x, max_y) as 16-bit fields of one 64-bit lane: kept lanes hold
+      // pixel indices in the frame, the others integers below 2^24 in magnitude.
+      const hn::RebindToUnsigned<decltype(dh)> dhu;
+      const auto low16 = hn::Set(dhu, 0xFFFFu);
+      auto pair = [&](V lo, V hi) {
+        const auto l = hn::BitCast(dhu, hn::DemoteTo(dh, lo)), u = hn::BitCast(dhu, hn::DemoteTo(dh, hi));
+        return hn::Or(hn::And(l, low16), hn::ShiftLeft<16>(u));
+      };
+      const auto packed = hn::Or(hn::PromoteTo(d64, pair(b[0], b[1])), hn::ShiftLeft<32>(hn::PromoteTo(d64, pair(b[2], b[3]))));
+      hn::StoreU(packed, d64, reinterpret_cast<uint64_t*>(boxes + done + h * hn::Lanes(d)));
+    }
+    hn::StoreU(hn::DemoteTo(d8, hn::Combine(di, code32[1], code32[0])), d8, codes + done);
+  }
+  return done;
+}
+#else
+#define TESSERA_CULL_GATHERS 0
+#endif
+
 void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& v,
                    const CullParams& p, uint8_t* codes, CullBox* boxes) {
   const hn::ScalableTag<double> d;
   using V = hn::Vec<decltype(d)>;
   const size_t lanes = hn::Lanes(d);
-  // Blocks of triangles transposed to structure of arrays with plain loads: the three
-  // fields are strided, where hardware gathers are no faster and need 64-bit indices.
+#if TESSERA_CULL_GATHERS
+  const size_t gathered = CullGathered(d, indices, count, v, p, codes, boxes);
+  indices += 3 * gathered, count -= gathered, codes += gathered;
+  if (boxes) boxes += gathered;
+#endif
+  // The rest (all of it without gathers): blocks of triangles transposed to structure of
+  // arrays with plain loads.
   constexpr size_t kBlock = 64;
   static_assert(kBlock % HWY_LANES(double) == 0, "whole vectors per block");
   HWY_ALIGN double x[3][kBlock], y[3][kBlock], clip[kBlock], out[kBlock], box[4][kBlock];
@@ -136,4 +216,5 @@ void CullTriangles(const uint32_t* indices, size_t count, const ScreenVertices& 
 }  // namespace tessera::simd::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
+#undef TESSERA_CULL_GATHERS
 #endif  // TESSERA_SIMD_CULL_INL_H_
