@@ -76,8 +76,7 @@ constexpr size_t kIndexBlock = 1 << 18;   // indices checked by one worker
 constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB)
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
-constexpr uint32_t kIndicesAhead = 16;    // set-up prefetches (region entries ahead)
-constexpr uint32_t kRecordsAhead = 8;
+constexpr uint32_t kRecordsAhead = 8;     // set-up prefetches (region entries ahead)
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 // A larger framebuffer is written by streaming stores (store.h): it does not fit in a core's
@@ -110,11 +109,18 @@ struct Chunk {  // triangles [first, last) of draws[draw] (or its indices, for t
   uint32_t draw;
   size_t first, last;
 };
+// A triangle of a chunk in a region's list: its index in the chunk (| kOwner in its first
+// region) and its vertices, copied while the cull's indices are in cache: set-up then reads
+// the entries in order, not the scattered indices.
+struct RegionEntry {
+  uint32_t triangle;
+  uint32_t vertex[3];
+};
 struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they overlap
   explicit ChunkRegions(const Allocator* h) : start(h), entries(h) {}
   Scratch<uint32_t> start;    // region k of the rectangle below (row by row) has entries
                               // [start[k], start[k + 1])
-  Scratch<uint32_t> entries;  // triangle (index in the chunk) | kOwner
+  Scratch<RegionEntry> entries;
   SetupCounts counts;         // the triangles the cull dropped
   uint16_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // the regions with entries lie in this rectangle (x0 > x1: none)
   // The index in start[] of region (rx, ry), which lies in the rectangle.
@@ -552,7 +558,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             // themselves); when it gives nothing, it is counted here and goes no further.
             simd::TriangleSetup made[kMaxSetupsPerTriangle];
             SetupCounts once;
-            const size_t setups = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i], made, &once);
+            const size_t setups = setupTriangle(frame, draw, verts, list, idx + 3 * i, codes[i], made, &once);
             if (setups == 0) {
               cr.counts.in += once.in;
               cr.counts.culled += once.culled;
@@ -603,16 +609,17 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         for (size_t r = 1; r < local; ++r) count[r] += count[r - 1];
         if (local) count[local] = count[local - 1];
         cr.entries.resize(count[local]);
-        uint32_t* entries = cr.entries.data();
+        RegionEntry* entries = cr.entries.data();
         for (size_t k = m; k-- > 0;) {  // backwards, so that start[k] ends at region k's first
           const uint32_t i = kept[k];
           const uint16_t* q = rect[k];
           if (q[0] == kNoRegion) continue;
-          entries[--count[cr.local(q[0], q[1])]] = uint32_t(i) | kOwner;
+          const uint32_t* v = idx + 3 * i;
+          entries[--count[cr.local(q[0], q[1])]] = {uint32_t(i) | kOwner, {v[0], v[1], v[2]}};
           if ((q[0] ^ q[2]) + (q[1] ^ q[3]) == 0) continue;
           for (int ry = q[1]; ry <= q[3]; ++ry)
             for (int rx = q[0]; rx <= q[2]; ++rx)
-              if (rx != q[0] || ry != q[1]) entries[--count[cr.local(rx, ry)]] = uint32_t(i);
+              if (rx != q[0] || ry != q[1]) entries[--count[cr.local(rx, ry)]] = {uint32_t(i), {v[0], v[1], v[2]}};
         }
       };
       forEach(batch, 2, sortToRegions);
@@ -685,25 +692,20 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           VaryingList list;
           chunkVertices(chunk, &verts, &list);
           const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
-          const uint32_t* indices = draw.prim->indices.data() + 3 * chunk.first;
           for (uint32_t q = first; q < end; ++q) {
-            const uint32_t entry = cr.entries[q], i = entry & ~kOwner;
-            // The batch's indices and vertex records have left the cache since the cull read
-            // them (a region takes a scattered few of each chunk, which the hardware does not
-            // predict): the indices of the entry kIndicesAhead on, and the records of the one
-            // kRecordsAhead on, whose indices came in by now, are fetched while this one is set up.
-            if (verts.records) {
-              if (q + kIndicesAhead < end)
-                __builtin_prefetch(indices + 3 * (cr.entries[q + kIndicesAhead] & ~kOwner));
-              if (q + kRecordsAhead < end) {
-                const uint32_t* ahead = indices + 3 * (cr.entries[q + kRecordsAhead] & ~kOwner);
-                for (int c = 0; c < 3; ++c)
-                  __builtin_prefetch(verts.records + (ahead[c] - verts.first_vertex) * verts.stride);
-              }
+            const RegionEntry& entry = cr.entries[q];
+            const uint32_t i = entry.triangle & ~kOwner;
+            // The batch's vertex records have left the cache since the cull read them (a
+            // region takes a scattered few of each chunk, which the hardware does not predict):
+            // those of the entry kRecordsAhead on are fetched while this one is set up.
+            if (verts.records && q + kRecordsAhead < end) {
+              const uint32_t* ahead = cr.entries[q + kRecordsAhead].vertex;
+              for (int c = 0; c < 3; ++c)
+                __builtin_prefetch(verts.records + (ahead[c] - verts.first_vertex) * verts.stride);
             }
             if (used + setupSlots(codes[i]) > kRegionSlots) flush(false);
-            const size_t made = setupTriangle(frame, draw, verts, list, chunk.first + i, codes[i],
-                                              &slots->records[used], entry & kOwner ? &counts : &elsewhere);
+            const size_t made = setupTriangle(frame, draw, verts, list, entry.vertex, codes[i], &slots->records[used],
+                                              entry.triangle & kOwner ? &counts : &elsewhere);
             for (size_t m = used; m < used + made; ++m) {
               const simd::TriangleSetup& t = slots->records[m];
               slots->draw[m] = chunk.draw;

@@ -98,15 +98,14 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
 }
 
 size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
-                     size_t t, uint8_t code, TriangleSetup* out, SetupCounts* counts) {
+                     const uint32_t* tri_vertices, uint8_t code, TriangleSetup* out, SetupCounts* counts) {
   ++counts->in;
   if (code == simd::kCullDrop) {
     ++counts->culled;
     return 0;
   }
-  const uint32_t* idx = draw.prim->indices.data();
-  const size_t vi[3] = {idx[3 * t] - verts.first_vertex, idx[3 * t + 1] - verts.first_vertex,
-                        idx[3 * t + 2] - verts.first_vertex};
+  const size_t vi[3] = {tri_vertices[0] - verts.first_vertex, tri_vertices[1] - verts.first_vertex,
+                        tri_vertices[2] - verts.first_vertex};
   // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
   const bool inside = code == simd::kCullSetup;
   if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
@@ -168,7 +167,7 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices&
     // Without codes, every triangle is one the clipper decides.
     const uint8_t code = codes ? codes[t - first] : uint8_t(simd::kCullClip);
     if (n + setupSlots(code) > capacity) break;
-    n += setupTriangle(frame, draw, verts, list, t, code, out + n, counts);
+    n += setupTriangle(frame, draw, verts, list, draw.prim->indices.data() + 3 * t, code, out + n, counts);
   }
   *count = n;
   return t;
