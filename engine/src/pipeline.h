@@ -262,11 +262,11 @@ struct SetupVertices {
 size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, size_t first,
                       size_t last, TriangleSetup* out, size_t capacity, size_t* count,
                       SetupCounts* counts, const uint8_t* codes = nullptr);
-// setupTriangles() of the one triangle of vertices tri[0..2] (the draw's indices) with cull
-// code `code` (kCullClip when unknown) and the draw's varyingList(): returns the setups
-// written to out[] (at most setupSlots(code)).
+// setupTriangles() of the one triangle of vertices tri_vertices[0..2] (the draw's indices)
+// with cull code `code` (kCullClip when unknown) and the draw's varyingList(): returns the
+// setups written to out[] (at most setupSlots(code)).
 size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
-                     const uint32_t* tri, uint8_t code, TriangleSetup* out, SetupCounts* counts);
+                     const uint32_t* tri_vertices, uint8_t code, TriangleSetup* out, SetupCounts* counts);
 
 // Stage timings: lap() returns the wall-clock milliseconds since the previous lap.
 class Stopwatch {
