@@ -53,6 +53,11 @@ struct CullParams {
 // places), back_facing, edge biases (top-left rule), the pixel bounding box clipped to the
 // frame. Returns false — t then partly written — when the triangle is degenerate, a culled
 // back face or outside the frame.
+// No branches on the edge signs and the box's extremes: they follow the mesh's shape, and
+// as branches (GCC made some of the short-circuit || and of std::min({...})) they cost a
+// misprediction each, several per triangle of an irregular mesh (one thread: Buggy 39.2 ->
+// 36.4 ms, the bunny 11.4 -> 10.7). The plain ternaries below compile to conditional moves;
+// bitwise selects cost more instructions, which regular meshes (predicted) paid for.
 inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullParams& p,
                        TriangleSetup* out, bool* swapped) {
   TriangleSetup& t = *out;
@@ -61,7 +66,7 @@ inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullP
   if (area2 == 0) return false;
   // y points down: counter-clockwise in GL window space (front, unless mirrored) is area2 < 0.
   const bool back = (area2 > 0) != p.mirrored;
-  if (back && p.cull_back) return false;
+  if (int(back) & int(p.cull_back)) return false;
   *swapped = area2 < 0;
   const int o1 = *swapped ? 2 : 1, o2 = *swapped ? 1 : 2;
   t.x[0] = x[0], t.y[0] = y[0];
@@ -72,17 +77,19 @@ inline bool setupEdges(const int32_t (&x)[3], const int32_t (&y)[3], const CullP
   for (int i = 0; i < 3; ++i) {
     const int j = i == 2 ? 0 : i + 1;
     const int32_t dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
-    const bool top_left = dy < 0 || (dy == 0 && dx > 0);  // left edges go up (y down)
-    t.edge_bias[i] = top_left ? 0 : -1;
+    const int top_left = int(dy < 0) | (int(dy == 0) & int(dx > 0));  // left edges go up (y down)
+    t.edge_bias[i] = int64_t(top_left) - 1;  // 0 for top-left edges, else -1
   }
   // Pixels whose centre (x * 256 + 128) lies within the vertices' extent, in the frame.
-  auto first_pixel = [](int32_t lo) { return int((int64_t(lo) - 128 + 255) >> 8); };
-  auto last_pixel = [](int32_t hi) { return int((int64_t(hi) - 128) >> 8); };
-  t.min_x = std::max(0, first_pixel(std::min({x[0], x[1], x[2]})));
-  t.min_y = std::max(0, first_pixel(std::min({y[0], y[1], y[2]})));
-  t.max_x = std::min(p.width - 1, last_pixel(std::max({x[0], x[1], x[2]})));
-  t.max_y = std::min(p.height - 1, last_pixel(std::max({y[0], y[1], y[2]})));
-  return t.min_x <= t.max_x && t.min_y <= t.max_y;
+  auto min = [](int32_t a, int32_t b) { return a < b ? a : b; };
+  auto max = [](int32_t a, int32_t b) { return a > b ? a : b; };
+  auto first_pixel = [](int32_t lo) { return int32_t((int64_t(lo) - 128 + 255) >> 8); };
+  auto last_pixel = [](int32_t hi) { return int32_t((int64_t(hi) - 128) >> 8); };
+  t.min_x = max(0, first_pixel(min(min(x[0], x[1]), x[2])));
+  t.min_y = max(0, first_pixel(min(min(y[0], y[1]), y[2])));
+  t.max_x = min(p.width - 1, last_pixel(max(max(x[0], x[1]), x[2])));
+  t.max_y = min(p.height - 1, last_pixel(max(max(y[0], y[1]), y[2])));
+  return (int(t.min_x <= t.max_x) & int(t.min_y <= t.max_y)) != 0;
 }
 
 // True when t (set up by setupEdges) has a box of at most 2x2 pixel centres and covers none
