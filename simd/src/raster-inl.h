@@ -237,9 +237,12 @@ HWY_NOINLINE bool VisibilityBlocks(D d, const TriangleSetup& t, uint32_t record,
 }
 #endif
 
-// Bounding boxes of at most this many pixels are tested pixel by pixel (measured: a 2x2 box
-// costs the scalar loop about 20 ns, the 4-row block walk about 28 ns, on Zen 5).
-constexpr int32_t kScalarPixels = 6;
+// Bounding boxes of at most this many pixels are tested pixel by pixel. Since the block walk
+// lost its branches on empty blocks it beats the pixel loop from 3 pixels on (one thread,
+// Intel Xeon: Buggy 37.2 -> 33.7 ms, the bunny 10.8 -> 10.2, Duck 5.6 -> 5.0 with 2 instead of
+// 6); boxes of 1 and 2 pixels (most of grid 1000's) stay faster pixel by pixel (with 0, grid
+// 1000 took 10 % longer).
+constexpr int32_t kScalarPixels = 2;
 
 HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, const TileTarget& tile) {
   const hn::ScalableTag<float> d;
@@ -248,8 +251,8 @@ HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, co
   const int32_t x_hi = t.max_x < tile.x0 + tile.width - 1 ? t.max_x : tile.x0 + tile.width - 1;
   const int32_t y_hi = t.max_y < tile.y0 + tile.height - 1 ? t.max_y : tile.y0 + tile.height - 1;
   if (x_lo > x_hi || y_lo > y_hi) return;
-  // Triangles of a few pixels (the bulk of a dense mesh) cost less pixel by pixel than the
-  // set-up of any vector walk: the reference's own loop, which gives the same bits.
+  // Boxes of one or two pixels (the bulk of the densest meshes) cost less pixel by pixel than
+  // the set-up of any vector walk: the reference's own loop, which gives the same bits.
   if ((x_hi - x_lo + 1) * (y_hi - y_lo + 1) <= kScalarPixels) {
     const uint64_t shaded = visibilityPixels(t, record, tile, x_lo, y_lo, x_hi, y_hi);
     if (tile.pixels_shaded) *tile.pixels_shaded += shaded;
