@@ -239,9 +239,9 @@ HWY_NOINLINE bool VisibilityBlocks(D d, const TriangleSetup& t, uint32_t record,
 
 // Bounding boxes of at most this many pixels are tested pixel by pixel. Since the block walk
 // lost its branches on empty blocks it beats the pixel loop from 3 pixels on (one thread,
-// Intel Xeon: Buggy 37.2 -> 33.7 ms, the bunny 10.8 -> 10.2, Duck 5.6 -> 5.0 with 2 instead of
-// 6); boxes of 1 and 2 pixels (most of grid 1000's) stay faster pixel by pixel (with 0, grid
-// 1000 took 10 % longer).
+// Intel Xeon: Buggy 37.2 -> 33.7 ms, the bunny 10.8 -> 10.2 with 2 instead of 6); boxes of 1
+// and 2 pixels (most of grid 1000's) stay faster pixel by pixel (with 0, grid 1000 took 10 %
+// longer).
 constexpr int32_t kScalarPixels = 2;
 
 HWY_NOINLINE void VisibilityTriangle(const TriangleSetup& t, uint32_t record, const TileTarget& tile) {
