@@ -7,7 +7,6 @@
 // Kernels::setup_planes.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
