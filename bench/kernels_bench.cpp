@@ -35,9 +35,10 @@
 //   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
 //                                         mesh1.5 (1.5-pixel cells: half cover no pixel
 //                                         centre), mesh4 (4-pixel cells); twin: cullTriangle()
-//   Kernel/setup/planes/<TARGET|twin>     setup_planes of the vertex set's grid triangles from
-//                                         their set-up records (Phong, uv0: ten planes each);
-//                                         twin: setupPlanes(); items: triangles
+//   Kernel/setup/triangles/<TARGET|twin>  setup_triangles of the vertex set's grid triangles
+//                                         from their set-up records (Phong, uv0: ten planes
+//                                         each), in runs of 32; twin: setupTriangles(); items:
+//                                         triangles
 //
 //   Kernel/store/<mode>/<TARGET|twin>     store_row: a 1920x1080 RGBA8 frame written tile by
 //                                         tile (64x64, as the resolve does) from one tile's
@@ -434,10 +435,11 @@ void vertexRecordsBenchmark(benchmark::State& state, const Kernels* kernels) {
   label(state, kernels, int64_t(n));
 }
 
-// Set-up planes: the planes of the triangles of the vertex set's grid (rows of 64 vertices,
-// two triangles per cell) from the set-up records the fast path reads with Phong shading and
-// uv0 (8 varyings: ten planes per triangle). Items: triangles.
-void setupPlanesBenchmark(benchmark::State& state, const Kernels* kernels) {
+// Set-up: the triangles of the vertex set's grid (rows of 64 vertices, two triangles per
+// cell) from the set-up records the fast path reads with Phong shading and uv0 (8 varyings:
+// ten planes per triangle), in runs of 32 as the fast path's regions hand them over. Items:
+// triangles.
+void setupTrianglesBenchmark(benchmark::State& state, const Kernels* kernels) {
   namespace pl = tessera::pipeline;
   const std::unique_ptr<VertexSet> s = vertexSet(true);
   s->draw.texture = 0;
@@ -446,33 +448,29 @@ void setupPlanesBenchmark(benchmark::State& state, const Kernels* kernels) {
   std::vector<float> records(n * words + simd::kSetupPlanesOverread);
   std::vector<uint32_t> screen(3 * n);
   pl::transformToRecords(s->frame, s->draw, 0, n, list, records.data(), screen.data(), simd::bestKernels());
-  struct Tri {
-    const float* v[3];
-    simd::PlaneDeltas g;
-  };
-  std::vector<Tri> tris;
-  constexpr size_t kRow = 64;
-  for (size_t a = 0; a + kRow + 1 < n; ++a) {
+  std::vector<simd::TriangleVertices> tris;
+  constexpr uint32_t kRow = 64;
+  for (uint32_t a = 0; a + kRow + 1 < n; ++a) {
     if (a % kRow == kRow - 1) continue;
-    const size_t corners[2][3] = {{a, a + kRow, a + 1}, {a + 1, a + kRow, a + kRow + 1}};
-    for (const auto& c : corners) {
-      Tri t;
-      for (int i = 0; i < 3; ++i) t.v[i] = records.data() + c[i] * words;
-      auto at = [&](int i, int xy) { return float(int32_t(screen[3 * c[i] + size_t(xy)])) / 256.0f; };
-      t.g = {at(1, 0) - at(0, 0), at(1, 1) - at(0, 1), at(2, 0) - at(0, 0), at(2, 1) - at(0, 1), 1.0f / 4096.0f};
-      tris.push_back(t);
-    }
+    tris.push_back({0, {a, a + kRow, a + 1}});
+    tris.push_back({0, {a + 1, a + kRow, a + kRow + 1}});
   }
-  std::vector<simd::TriangleSetup> out(64);
+  const simd::SetupRecords r{records.data(), words, 0, list.slots, list.count};
+  const simd::CullParams p{kFrameW, kFrameH, false, false};
+  constexpr size_t kRun = 32;
+  std::vector<simd::TriangleSetup> out(kRun);
+  uint8_t kept[kRun];
+  size_t made = 0;
   for (auto _ : state) {
-    for (size_t i = 0; i < tris.size(); ++i) {
-      simd::TriangleSetup* t = &out[i % out.size()];
-      if (kernels) kernels->setup_planes(tris[i].v, list.slots, list.count, tris[i].g, t);
-      else simd::setupPlanes(tris[i].v, list.slots, list.count, tris[i].g, t);
+    for (size_t i = 0; i < tris.size(); i += kRun) {
+      const size_t m = std::min(kRun, tris.size() - i);
+      made += kernels ? kernels->setup_triangles(r, tris.data() + i, m, p, out.data(), kept)
+                      : simd::setupTriangles(r, tris.data() + i, m, p, out.data(), kept);
     }
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
+  if (made == 0) state.SkipWithError("no triangle set up");
   label(state, kernels, int64_t(tris.size()));
 }
 
@@ -546,7 +544,7 @@ void registerFamily(const std::string& family, const std::string& variant, const
     registerFamily("vertex", attributes ? "phong" : "bare",
                    [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
   registerFamily("vertex", "records", vertexRecordsBenchmark);
-  registerFamily("setup", "planes", setupPlanesBenchmark);
+  registerFamily("setup", "triangles", setupTrianglesBenchmark);
   for (const bool stream : {true, false})
     registerFamily("store", stream ? "stream" : "plain",
                    [stream](benchmark::State& s, const Kernels* k) { storeBenchmark(s, stream, k); });

@@ -492,15 +492,15 @@ TEST_P(Kernels, CullMatchesScalar) {
   EXPECT_GT(tiny_dropped, 100);
 }
 
-// ---- set-up planes (setup.h): setup_planes against setupPlanes()
+// ---- set-up (setup.h): setup_triangles against setupTriangles()
 
-TEST_P(Kernels, SetupPlanesMatchesScalar) {
+TEST_P(Kernels, SetupTrianglesMatchesScalar) {
   const simd::Kernels* kernels = k();
   ASSERT_NE(kernels, nullptr);
-  ASSERT_NE(kernels->setup_planes, nullptr);
+  ASSERT_NE(kernels->setup_triangles, nullptr);
   Gen g(97531);
-  int in_one_copy = 0, slot_by_slot = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
+  int in_one_copy = 0, slot_by_slot = 0, kept = 0, rejected = 0, swapped = 0, back = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
     // The varyings: any ascending slots, often the leading ones (the kernel's one-copy case).
     const uint32_t count = g.below(simd::kMaxSetupSlots + 1);
     uint8_t slots[simd::kMaxSetupSlots];
@@ -515,47 +515,89 @@ TEST_P(Kernels, SetupPlanesMatchesScalar) {
     }
     const bool one_copy = count == 0 || slots[count - 1] == count - 1;
     ++(one_copy ? in_one_copy : slot_by_slot);
-    // Three records of an array of them (stride kSetupHead + count), the last one sometimes
-    // the array's last, followed by no more than the padding the kernel may read.
-    const size_t stride = simd::kSetupHead + count, records = 3 + g.below(4);
-    std::vector<float> words(records * stride + simd::kSetupPlanesOverread);
+    simd::CullParams p{};
+    p.width = g.range(1, 2000);
+    p.height = g.range(1, 1200);
+    p.cull_back = g.chance(0.5f);
+    p.mirrored = g.chance(0.5f);
+    // A window of records from vertex `first` on, followed by no more than the padding the
+    // kernel may read; words 0 and 1 are 16.8 positions, mostly in or near the frame, and
+    // the rest any floats.
+    const size_t stride = simd::kSetupHead + count, vertices = 3 + g.below(60);
+    const uint32_t first = trial % 3 == 0 ? 0 : g.below(1u << 30);
+    std::vector<float> words(vertices * stride + simd::kSetupPlanesOverread);
     const float scale = g.pick({1e-3f, 1.0f, 1e3f, 1e6f});
     for (float& w : words) w = g.chance(0.03f) ? specialFloat(g) : g.in(-scale, scale);
-    const float* v[3];
-    for (int i = 0; i < 3; ++i)
-      v[i] = words.data() + (i == 2 && g.chance(0.5f) ? records - 1 : g.below(uint32_t(records))) * stride;
-    simd::PlaneDeltas d{g.in(-300.0f, 300.0f), g.in(-300.0f, 300.0f), g.in(-300.0f, 300.0f),
-                        g.in(-300.0f, 300.0f), 65536.0f / g.in(1.0f, 1e9f)};
-    if (g.chance(0.05f)) d.dx1 = specialFloat(g);
-    if (g.chance(0.05f)) d.inv_area = specialFloat(g);
-    simd::TriangleSetup want, got;
-    std::memset(&want, 0xA5, sizeof want);
-    std::memset(&got, 0xA5, sizeof got);
-    simd::setupPlanes(v, slots, count, d, &want);
-    kernels->setup_planes(v, slots, count, d, &got);
+    const int32_t lo = -32768 * 256, hi = 49152 * 256;  // the 16.8 snap's clamp
+    const int32_t cx = g.range(-3 * 256, (p.width + 3) * 256), cy = g.range(-3 * 256, (p.height + 3) * 256);
+    const int32_t spread = g.pick({300, 2000, 100000, hi});
+    for (size_t v = 0; v < vertices; ++v) {
+      int32_t xy[2] = {std::clamp(cx + g.range(-spread, spread), lo, hi), std::clamp(cy + g.range(-spread, spread), lo, hi)};
+      if (g.chance(0.1f)) xy[g.below(2)] = g.chance(0.5f) ? cx : cy;  // shared lines: axis-aligned edges
+      if (g.chance(0.02f)) xy[g.below(2)] = g.chance(0.5f) ? lo : hi;
+      std::memcpy(&words[v * stride], xy, 8);
+    }
+    // Any length: blocks, vectors of gathers, remainders; repeated vertices too (degenerate).
+    const size_t n = g.below(80);
+    std::vector<simd::TriangleVertices> tris(n);
+    for (size_t t = 0; t < n; ++t) {
+      tris[t].tag = uint32_t(g.rng());
+      for (uint32_t& v : tris[t].vertex) v = first + g.below(uint32_t(vertices));
+      if (t + 1 == n && g.chance(0.5f)) tris[t].vertex[2] = first + uint32_t(vertices - 1);  // the last record
+    }
+    const simd::SetupRecords r{words.data(), stride, first, slots, count};
+    std::vector<simd::TriangleSetup> want(n + 1), got(n + 1);
+    std::memset(want.data(), 0xA5, want.size() * sizeof want[0]);
+    std::memset(got.data(), 0xA5, got.size() * sizeof got[0]);
+    std::vector<uint8_t> want_kept(n + 1, 0xEE), got_kept(n + 1, 0xEE);
+    const size_t want_made = simd::setupTriangles(r, tris.data(), n, p, want.data(), want_kept.data());
+    const size_t got_made = kernels->setup_triangles(r, tris.data(), n, p, got.data(), got_kept.data());
+    ASSERT_EQ(got_made, want_made) << "trial " << trial;
+    ASSERT_EQ(got_kept, want_kept) << "trial " << trial;
+    kept += int(want_made);
+    rejected += int(n - want_made);
     // Planes the draw does not set up, among the first kSetupPlanesWritten, may hold anything.
     std::vector<bool> free_plane(2 + simd::kVaryingCount, false);
-    for (size_t p = 2; p < simd::kSetupPlanesWritten; ++p) free_plane[p] = true;
+    for (size_t q = 2; q < simd::kSetupPlanesWritten; ++q) free_plane[q] = true;
     for (uint32_t i = 0; i < count; ++i) free_plane[2 + slots[i]] = false;
     const size_t first_plane_word = offsetof(simd::TriangleSetup, z) / 4;
-    // Word by word: the same bits, but for NaNs of either payload where both made a NaN (a
-    // NaN input's payload may pass through either operand of a product).
-    uint32_t a[sizeof want / 4], b[sizeof got / 4];
-    std::memcpy(a, &want, sizeof a);
-    std::memcpy(b, &got, sizeof b);
-    for (size_t i = 0; i < sizeof a / 4; ++i) {
-      const size_t plane = (i - first_plane_word) / 3;
-      if (i >= first_plane_word && plane < free_plane.size() && free_plane[plane]) continue;
-      float fa, fb;
-      std::memcpy(&fa, &a[i], 4);
-      std::memcpy(&fb, &b[i], 4);
-      ASSERT_TRUE(a[i] == b[i] || (std::isnan(fa) && std::isnan(fb)))
-          << "trial " << trial << ": word " << i << " of the setup is 0x" << std::hex << b[i] << ", want 0x" << a[i]
-          << std::dec << " (" << count << " varyings, " << (one_copy ? "leading slots" : "scattered slots") << ")";
+    std::vector<size_t> source;  // the triangle each set-up came from
+    for (size_t u = 0; u < n; ++u)
+      if (want_kept[u]) source.push_back(u);
+    for (size_t t = 0; t < want_made; ++t) {
+      // Set-up order: the triangle's vertices 1 and 2 swapped when it was clockwise.
+      auto x_of = [&](uint32_t v) {
+        int32_t x;
+        std::memcpy(&x, &words[(v - first) * stride], 4);
+        return x;
+      };
+      const uint32_t* tv = tris[source[t]].vertex;
+      swapped += x_of(tv[1]) != x_of(tv[2]) && want[t].x[1] == x_of(tv[2]);
+      back += want[t].back_facing;
+      // Word by word: the same bits, but for NaNs of either payload where both made a NaN (a
+      // NaN input's payload may pass through either operand of a product).
+      uint32_t a[sizeof(simd::TriangleSetup) / 4], b[sizeof a / 4];
+      std::memcpy(a, &want[t], sizeof a);
+      std::memcpy(b, &got[t], sizeof b);
+      for (size_t i = 0; i < sizeof a / 4; ++i) {
+        const size_t plane = (i - first_plane_word) / 3;
+        if (i >= first_plane_word && plane < free_plane.size() && free_plane[plane]) continue;
+        float fa, fb;
+        std::memcpy(&fa, &a[i], 4);
+        std::memcpy(&fb, &b[i], 4);
+        ASSERT_TRUE(a[i] == b[i] || (i >= first_plane_word && std::isnan(fa) && std::isnan(fb)))
+            << "trial " << trial << ", set-up " << t << " of " << want_made << ": word " << i << " is 0x" << std::hex
+            << b[i] << ", want 0x" << a[i] << std::dec << " (" << count << " varyings, "
+            << (one_copy ? "leading slots" : "scattered slots") << ")";
+      }
     }
   }
-  EXPECT_GT(in_one_copy, 1000);
-  EXPECT_GT(slot_by_slot, 1000);
+  EXPECT_GT(in_one_copy, 500);
+  EXPECT_GT(slot_by_slot, 500);
+  EXPECT_GT(kept, 5000);
+  EXPECT_GT(rejected, 5000);
+  EXPECT_GT(swapped, 1000);
+  EXPECT_GT(back, 1000);
 }
 
 // ---- framebuffer rows

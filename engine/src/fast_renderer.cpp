@@ -77,6 +77,7 @@ constexpr size_t kVertexBudget = 1 << 18; // vertices transformed ahead (~40 MiB
 constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of this many
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
 constexpr uint32_t kRecordsAhead = 8;     // set-up prefetches (region entries ahead)
+constexpr uint32_t kSetupRun = 32;        // region entries set up by one setup_triangles
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 // A larger framebuffer is written by streaming stores (store.h): it does not fit in a core's
@@ -109,13 +110,10 @@ struct Chunk {  // triangles [first, last) of draws[draw] (or its indices, for t
   uint32_t draw;
   size_t first, last;
 };
-// A triangle of a chunk in a region's list: its index in the chunk (| kOwner in its first
-// region) and its vertices, copied while the cull's indices are in cache: set-up then reads
-// the entries in order, not the scattered indices.
-struct RegionEntry {
-  uint32_t triangle;
-  uint32_t vertex[3];
-};
+// A triangle of a chunk in a region's list: its index in the chunk (the tag, | kOwner in its
+// first region) and its vertices, copied while the cull's indices are in cache: set-up then
+// reads the entries in order, not the scattered indices.
+using RegionEntry = simd::TriangleVertices;
 struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they overlap
   explicit ChunkRegions(const Allocator* h) : start(h), entries(h) {}
   Scratch<uint32_t> start;    // region k of the rectangle below (row by row) has entries
@@ -692,29 +690,55 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
           VaryingList list;
           chunkVertices(chunk, &verts, &list);
           const uint8_t* codes = arena.codes.data() + j * kChunkTriangles;
-          for (uint32_t q = first; q < end; ++q) {
-            const RegionEntry& entry = cr.entries[q];
-            const uint32_t i = entry.triangle & ~kOwner;
-            // The batch's vertex records have left the cache since the cull read them (a
-            // region takes a scattered few of each chunk, which the hardware does not predict):
-            // those of the entry kRecordsAhead on are fetched while this one is set up.
-            if (verts.records && q + kRecordsAhead < end) {
-              const uint32_t* ahead = cr.entries[q + kRecordsAhead].vertex;
+          const RegionEntry* entries = cr.entries.data();
+          // Record m, of the chunk's draw, into the bins of the region's tiles it overlaps.
+          auto bin = [&](size_t m) {
+            const simd::TriangleSetup& t = slots->records[m];
+            slots->draw[m] = chunk.draw;
+            const int x0 = std::max(tx0, t.min_x >> shift), y0 = std::max(ty0, t.min_y >> shift);
+            const int x1 = std::min(tx1, t.max_x >> shift), y1 = std::min(ty1, t.max_y >> shift);
+            for (int ty = y0; ty <= y1; ++ty)
+              for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(m));
+          };
+          // The batch's vertex records have left the cache since the cull read them (a region
+          // takes a scattered few of each chunk, which the hardware does not predict): those of
+          // the entries ahead are fetched while these are set up.
+          auto prefetch = [&](uint32_t from, uint32_t to) {
+            if (!verts.records) return;
+            for (uint32_t a = from; a < std::min(to, end); ++a)
               for (int c = 0; c < 3; ++c)
-                __builtin_prefetch(verts.records + (ahead[c] - verts.first_vertex) * verts.stride);
+                __builtin_prefetch(verts.records + (entries[a].vertex[c] - verts.first_vertex) * verts.stride);
+          };
+          for (uint32_t q = first; q < end;) {
+            const uint32_t i = entries[q].tag & ~kOwner;
+            if (verts.records && codes[i] == simd::kCullSetup) {
+              // A run of triangles inside the clip volume, set up together (the kernel's
+              // gathers request all their records at once): the next run's records are fetched
+              // meanwhile.
+              uint32_t run = 1;
+              while (run < kSetupRun && q + run < end && codes[entries[q + run].tag & ~kOwner] == simd::kCullSetup)
+                ++run;
+              if (used + run > kRegionSlots) flush(false);
+              prefetch(q + run, q + 2 * run);
+              uint8_t kept[kSetupRun];
+              const size_t made = setupRecordTriangles(frame, draw, verts, list, entries + q, run, &slots->records[used], kept);
+              for (uint32_t k = 0; k < run; ++k) {
+                SetupCounts& c = entries[q + k].tag & kOwner ? counts : elsewhere;
+                ++c.in;
+                ++(kept[k] ? c.drawn : c.culled);
+              }
+              for (size_t m = used; m < used + made; ++m) bin(m);
+              used += made;
+              q += run;
+              continue;
             }
+            prefetch(q + kRecordsAhead, q + kRecordsAhead + 1);
             if (used + setupSlots(codes[i]) > kRegionSlots) flush(false);
-            const size_t made = setupTriangle(frame, draw, verts, list, entry.vertex, codes[i], &slots->records[used],
-                                              entry.triangle & kOwner ? &counts : &elsewhere);
-            for (size_t m = used; m < used + made; ++m) {
-              const simd::TriangleSetup& t = slots->records[m];
-              slots->draw[m] = chunk.draw;
-              const int x0 = std::max(tx0, t.min_x >> shift), y0 = std::max(ty0, t.min_y >> shift);
-              const int x1 = std::min(tx1, t.max_x >> shift), y1 = std::min(ty1, t.max_y >> shift);
-              for (int ty = y0; ty <= y1; ++ty)
-                for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(m));
-            }
+            const size_t made = setupTriangle(frame, draw, verts, list, entries[q].vertex, codes[i], &slots->records[used],
+                                              entries[q].tag & kOwner ? &counts : &elsewhere);
+            for (size_t m = used; m < used + made; ++m) bin(m);
             used += made;
+            ++q;
           }
         }
         flush(last_batch);

@@ -205,12 +205,9 @@ inline bool setupFromRecords(const Frame& frame) {
 // it covers no pixel centre (tested exactly when its box has at most 2x2 centres), is
 // degenerate, or is culled as back-facing.
 // flat_ds is not filled (see faceLighting). covers_a_centre: the caller knows it covers one
-// (cull_triangles said so), which skips the test. With kernels, the planes are set up by
-// their setup_planes (the same bits), which may read simd::kSetupPlanesOverread words past
-// each record.
+// (cull_triangles said so), which skips the test.
 bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
-                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre = false,
-                   const simd::Kernels* kernels = nullptr);
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre = false);
 // The same from full vertices.
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
                    const ClipVertex& b, const ClipVertex& c, const VaryingList& list,
@@ -241,8 +238,8 @@ inline size_t setupSlots(uint8_t code) {
 // record at records + i * stride (kSetupHead + varyingList().count words; see
 // setupFromRecords; the records are followed by simd::kSetupPlanesOverread readable words).
 // A triangle to be clipped then has its three vertices transformed again with `kernels`,
-// which gives the bytes the full vertices would have held; the others have their planes set
-// up by kernels->setup_planes.
+// which gives the bytes the full vertices would have held; the others are set up by
+// kernels->setup_triangles (setupRecordTriangles).
 struct SetupVertices {
   const ClipVertex* full = nullptr;
   const float* records = nullptr;
@@ -267,6 +264,12 @@ size_t setupTriangles(const Frame& frame, const Draw& draw, const SetupVertices&
 // setups written to out[] (at most setupSlots(code)).
 size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
                      const uint32_t* tri_vertices, uint8_t code, TriangleSetup* out, SetupCounts* counts);
+// Triangles tris[0 .. n) of a draw, each inside the clip volume and covering a pixel centre
+// if its box does (cull code kCullSetup), from set-up records (verts.records): setupTriangle()
+// of each, with verts.kernels' setup_triangles when given (the same bytes). kept[k]: whether
+// tris[k] was set up; returns the setups written to out[] (room for n), in order.
+size_t setupRecordTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
+                            const simd::TriangleVertices* tris, size_t n, TriangleSetup* out, uint8_t* kept);
 
 // Stage timings: lap() returns the wall-clock milliseconds since the previous lap.
 class Stopwatch {

@@ -63,8 +63,7 @@ void setupRecord(const ClipVertex& v, const VaryingList& list, float* out) {
 }
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
-                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre,
-                   const simd::Kernels* kernels) {
+                   const VaryingList& list, TriangleSetup* out, bool covers_a_centre) {
   int32_t x[3], y[3];
   const float* r[3] = {a, b, c};
   for (int i = 0; i < 3; ++i) {
@@ -74,16 +73,8 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const f
   bool swapped;
   if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
   if (!covers_a_centre && simd::missesEveryCentre(*out)) return false;
-  TriangleSetup& t = *out;
   const float* const v[3] = {a, swapped ? c : b, swapped ? b : c};
-  const float scale = 1.0f / 256.0f;
-  t.origin_x = float(t.x[0]) * scale;
-  t.origin_y = float(t.y[0]) * scale;
-  const simd::PlaneDeltas g = {float(t.x[1] - t.x[0]) * scale, float(t.y[1] - t.y[0]) * scale,
-                               float(t.x[2] - t.x[0]) * scale, float(t.y[2] - t.y[0]) * scale,
-                               65536.0f / float(t.area2)};
-  if (kernels) kernels->setup_planes(v, list.slots, list.count, g, &t);
-  else simd::setupPlanes(v, list.slots, list.count, g, &t);  // z, 1/w, varying / w
+  simd::setupPlanes(v, list.slots, list.count, simd::planeOrigin(out), out);  // z, 1/w, varying / w
   return true;
 }
 
@@ -95,6 +86,13 @@ bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,
   setupRecord(b, list, r[1]);
   setupRecord(c, list, r[2]);
   return setupTriangle(frame, draw, r[0], r[1], r[2], list, out, covers_a_centre);
+}
+
+size_t setupRecordTriangles(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
+                            const simd::TriangleVertices* tris, size_t n, TriangleSetup* out, uint8_t* kept) {
+  const simd::SetupRecords s = {verts.records, verts.stride, uint32_t(verts.first_vertex), list.slots, list.count};
+  if (verts.kernels) return verts.kernels->setup_triangles(s, tris, n, cullParams(frame, draw), out, kept);
+  return simd::setupTriangles(s, tris, n, cullParams(frame, draw), out, kept);
 }
 
 size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& verts, const VaryingList& list,
@@ -109,12 +107,11 @@ size_t setupTriangle(const Frame& frame, const Draw& draw, const SetupVertices& 
   // The cull has seen every outcode of a kCullSetup triangle clear: clipTriangle's answer.
   const bool inside = code == simd::kCullSetup;
   if (!verts.full && inside) {  // set-up records: flat shading is never drawn from them
-    const float* r = verts.records;
-    const size_t s = verts.stride;
-    const bool drawn =
-        setupTriangle(frame, draw, r + vi[0] * s, r + vi[1] * s, r + vi[2] * s, list, out, true, verts.kernels);
+    const simd::TriangleVertices tri = {0, {tri_vertices[0], tri_vertices[1], tri_vertices[2]}};
+    uint8_t drawn;
+    setupRecordTriangles(frame, draw, verts, list, &tri, 1, out, &drawn);
     ++(drawn ? counts->drawn : counts->culled);
-    return drawn ? 1 : 0;
+    return drawn;
   }
   ClipVertex again[3];  // without full vertices, the clipper's are transformed again
   const ClipVertex* tri[3];

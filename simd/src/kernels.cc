@@ -67,7 +67,7 @@ HWY_EXPORT(RasterTriangle);
 HWY_EXPORT(VisibilityTriangle);
 HWY_EXPORT(ResolveTile);
 HWY_EXPORT(CullTriangles);
-HWY_EXPORT(SetupPlanes);
+HWY_EXPORT(SetupTriangles);
 HWY_EXPORT(StoreRow);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
@@ -105,7 +105,7 @@ struct Table {
       k.visibility_triangle = HWY_DISPATCH_TABLE(VisibilityTriangle)[i];
       k.resolve_tile = HWY_DISPATCH_TABLE(ResolveTile)[i];
       k.cull_triangles = HWY_DISPATCH_TABLE(CullTriangles)[i];
-      k.setup_planes = HWY_DISPATCH_TABLE(SetupPlanes)[i];
+      k.setup_triangles = HWY_DISPATCH_TABLE(SetupTriangles)[i];
       k.store_row = HWY_DISPATCH_TABLE(StoreRow)[i];
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
@@ -117,7 +117,7 @@ struct Table {
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.unorm16_array = HWY_DISPATCH_TABLE(Unorm16Array)[i];
       k.compiled_target = HWY_DISPATCH_TABLE(CompiledTarget)[i];
-      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_planes || !k.store_row ||
+      if (!k.raster_triangle || !k.visibility_triangle || !k.resolve_tile || !k.cull_triangles || !k.setup_triangles || !k.store_row ||
           !k.interpolate_row || !k.sample_array || !k.shade_array || !k.transform_vertices || !k.indices_below ||
           !k.compiled_target)
         continue;

@@ -1,8 +1,14 @@
-// Set-up planes family: setup_planes, setupPlanes() of setup.h with the words of the three
-// vertices' set-up records in lanes. Each plane is a word's lane: z, 1/w and each varying / w
-// take the same few products, so a Phong triangle's ten planes (z, 1/w, position, normal,
-// uv) are one AVX-512 vector of each product instead of ten scalar runs of them, and the
-// results go out as Plane structs by one interleaving store.
+// Set-up family: setup_triangles, setupTriangles() of setup.h in two passes over each block
+// of kSetupBlock triangles.
+//   edges  : setupEdges() and planeOrigin() with the triangles in lanes, in doubles as the
+//            cull does them (cull-inl.h: every step of the integer half is exact there), the
+//            vertices fetched by gathers where the target has them — a block's records are
+//            then all requested at once, where one triangle at a time waited for each
+//   planes : per triangle, setupPlanes() with the words of the three vertices' records in
+//            lanes. Each plane is a word's lane: z, 1/w and each varying / w take the same few
+//            products, so a Phong triangle's ten planes (z, 1/w, position, normal, uv) are
+//            one AVX-512 vector of each product instead of ten scalar runs of them, and the
+//            results go out as Plane structs by one interleaving store.
 #if defined(TESSERA_SIMD_SETUP_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_SETUP_INL_H_
 #undef TESSERA_SIMD_SETUP_INL_H_
@@ -11,6 +17,8 @@
 #endif
 
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 
 #include <hwy/highway.h>
 
@@ -57,19 +65,190 @@ HWY_INLINE void SetupPlanesWith(D d, const float* const (&v)[3], uint32_t count,
   }
 }
 
-HWY_NOINLINE void SetupPlanes(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
-                              const PlaneDeltas& g, TriangleSetup* t) {
+// Triangles whose integer half is done together (a multiple of any target's int32 lanes).
+constexpr size_t kSetupBlock = 16;
+
+// The edges pass's results for a block, lane i of each array for its triangle i.
+struct EdgeBlock {
+  static constexpr int32_t kKept = 1, kSwapped = 2, kBack = 4;
+  HWY_ALIGN int32_t x[3][kSetupBlock], y[3][kSetupBlock];  // in set-up order
+  HWY_ALIGN int32_t bias[3][kSetupBlock];
+  HWY_ALIGN int32_t box[4][kSetupBlock];  // min_x, min_y, max_x, max_y
+  HWY_ALIGN int32_t flags[kSetupBlock];
+  HWY_ALIGN double area[kSetupBlock];     // > 0 in kept lanes
+  HWY_ALIGN float origin[2][kSetupBlock];
+  HWY_ALIGN float delta[5][kSetupBlock];  // PlaneDeltas' fields in order
+};
+
+// setupEdges() and planeOrigin() of the triangles with 16.8 vertices (x[k], y[k]) in lanes,
+// into lanes [i, i + Lanes(d)) of *b. (Lanes setupEdges rejects hold values of no use.)
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void EdgeLanes(D d, const V (&x)[3], const V (&y)[3], const CullParams& p, EdgeBlock* b, size_t i) {
+  const hn::Rebind<int32_t, D> di;
+  const hn::Rebind<float, D> df;
+  const V zero = hn::Zero(d);
+  const V area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])),
+                         hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
+  const auto swap = hn::Lt(area, zero);
+  const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);  // where area != 0
+  auto keep = hn::Ne(area, zero);
+  if (p.cull_back) keep = hn::AndNot(back, keep);
+  const V ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
+  const V oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
+  auto int32s = [&](V v, int32_t* out) { hn::Store(hn::DemoteTo(di, v), di, out + i); };
+  for (int k = 0; k < 3; ++k) {
+    const int j = k == 2 ? 0 : k + 1;
+    const V dx = hn::Sub(ox[j], ox[k]), dy = hn::Sub(oy[j], oy[k]);
+    const auto top_left = hn::Or(hn::Lt(dy, zero), hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)));
+    int32s(ox[k], b->x[k]);
+    int32s(oy[k], b->y[k]);
+    int32s(hn::IfThenZeroElse(top_left, hn::Set(d, -1.0)), b->bias[k]);
+  }
+  // The box as setupEdges makes it: floor((lo + 127) / 256) and floor((hi - 128) / 256).
+  const V scale = hn::Set(d, 1.0 / 256.0), lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
+  auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
+  auto last_pixel = [&](V hi, int32_t size) {
+    return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
+  };
+  const V box[4] = {first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2])), first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2])),
+                    last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width),
+                    last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height)};
+  for (int k = 0; k < 4; ++k) int32s(box[k], b->box[k]);
+  keep = hn::And(keep, hn::And(hn::Le(box[0], box[2]), hn::Le(box[1], box[3])));
+  const V flags = hn::Add(hn::IfThenElseZero(keep, hn::Set(d, double(EdgeBlock::kKept))),
+                          hn::Add(hn::IfThenElseZero(swap, hn::Set(d, double(EdgeBlock::kSwapped))),
+                                  hn::IfThenElseZero(back, hn::Set(d, double(EdgeBlock::kBack)))));
+  int32s(flags, b->flags);
+  const V abs_area = hn::Abs(area);
+  hn::Store(abs_area, d, b->area + i);
+  // planeOrigin(): each int32 (or int64 area) to float is the double's one rounding to float.
+  const auto fscale = hn::Set(df, 1.0f / 256.0f);
+  auto scaled = [&](V v) { return hn::Mul(hn::DemoteTo(df, v), fscale); };
+  hn::Store(scaled(ox[0]), df, b->origin[0] + i);
+  hn::Store(scaled(oy[0]), df, b->origin[1] + i);
+  hn::Store(scaled(hn::Sub(ox[1], ox[0])), df, b->delta[0] + i);
+  hn::Store(scaled(hn::Sub(oy[1], oy[0])), df, b->delta[1] + i);
+  hn::Store(scaled(hn::Sub(ox[2], ox[0])), df, b->delta[2] + i);
+  hn::Store(scaled(hn::Sub(oy[2], oy[0])), df, b->delta[3] + i);
+  hn::Store(hn::Div(hn::Set(df, 65536.0f), hn::DemoteTo(df, abs_area)), df, b->delta[4] + i);
+}
+
+// The vertices of tris[0 .. m) (m <= kSetupBlock) as doubles, x[k][i] and y[k][i] for
+// vertex k of triangle i, lanes from m on zero (degenerate: rejected).
+HWY_INLINE void FetchVertices(const SetupRecords& s, const TriangleVertices* tris, size_t m,
+                              double (&x)[3][kSetupBlock], double (&y)[3][kSetupBlock]) {
+  size_t i = 0;
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+  // Whole vectors of triangles by gathers, where the word offsets fit their 32-bit indices.
+  const hn::ScalableTag<int32_t> di;
+  const hn::Half<decltype(di)> dh;
+  const hn::Rebind<double, decltype(dh)> dd;
+  const size_t n = hn::Lanes(di);
+  using VI = hn::Vec<decltype(di)>;
+  static_assert(sizeof(TriangleVertices) == 16, "four words per triangle");
+  if (s.stride <= size_t(INT32_MAX)) {
+    const hn::RebindToUnsigned<decltype(di)> du;
+    const auto farthest = hn::Set(du, uint32_t(INT32_MAX / s.stride));
+    const VI first = hn::Set(di, int32_t(s.first)), stride = hn::Set(di, int32_t(s.stride));
+    const int32_t* words = reinterpret_cast<const int32_t*>(s.records);
+    for (; i + n <= m; i += n) {
+      VI tag, v[3];
+      hn::LoadInterleaved4(di, reinterpret_cast<const int32_t*>(tris + i), tag, v[0], v[1], v[2]);
+      auto far = hn::Lt(hn::Zero(du), hn::Zero(du));
+      for (VI& k : v) {
+        k = hn::Sub(k, first);
+        far = hn::Or(far, hn::Gt(hn::BitCast(du, k), farthest));
+      }
+      if (!hn::AllFalse(du, far)) break;
+      for (int k = 0; k < 3; ++k) {
+        const VI at = hn::Mul(v[k], stride);
+        const VI vx = hn::GatherIndex(di, words, at), vy = hn::GatherIndex(di, words + 1, at);
+        hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, vx)), dd, x[k] + i);
+        hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, vx)), dd, x[k] + i + n / 2);
+        hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, vy)), dd, y[k] + i);
+        hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, vy)), dd, y[k] + i + n / 2);
+      }
+    }
+  }
+#endif
+  for (; i < m; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const float* r = s.records + size_t(tris[i].vertex[k] - s.first) * s.stride;
+      int32_t vx, vy;
+      std::memcpy(&vx, r, 4);
+      std::memcpy(&vy, r + 1, 4);
+      x[k][i] = double(vx);
+      y[k][i] = double(vy);
+    }
+  for (; i < kSetupBlock; ++i)
+    for (int k = 0; k < 3; ++k) x[k][i] = y[k][i] = 0.0;
+}
+
+// The planes pass: each kept triangle of a block written to out[], in order, with planes of
+// DP vectors (the narrowest that hold its words).
+template <class DP>
+HWY_INLINE size_t WriteBlock(DP dp, const EdgeBlock& b, const SetupRecords& s, const TriangleVertices* tris,
+                             size_t m, TriangleSetup* out, uint8_t* kept) {
+  size_t made = 0;
+  for (size_t i = 0; i < m; ++i) {
+    const int32_t flags = b.flags[i];
+    kept[i] = uint8_t(flags & EdgeBlock::kKept);
+    if (!(flags & EdgeBlock::kKept)) continue;
+    TriangleSetup& t = out[made++];
+    for (int k = 0; k < 3; ++k) {
+      t.x[k] = b.x[k][i];
+      t.y[k] = b.y[k][i];
+      t.edge_bias[k] = b.bias[k][i];
+    }
+    t.area2 = int64_t(b.area[i]);
+    t.back_facing = (flags & EdgeBlock::kBack) ? 1 : 0;
+    t.min_x = b.box[0][i], t.min_y = b.box[1][i], t.max_x = b.box[2][i], t.max_y = b.box[3][i];
+    t.origin_x = b.origin[0][i];
+    t.origin_y = b.origin[1][i];
+    const PlaneDeltas g{b.delta[0][i], b.delta[1][i], b.delta[2][i], b.delta[3][i], b.delta[4][i]};
+    const float* r[3];
+    for (int k = 0; k < 3; ++k) r[k] = s.records + size_t(tris[i].vertex[k] - s.first) * s.stride;
+    const bool swapped = (flags & EdgeBlock::kSwapped) != 0;
+    const float* const v[3] = {r[0], swapped ? r[2] : r[1], swapped ? r[1] : r[2]};
+    SetupPlanesWith(dp, v, s.count, g, &t);
+    // The varyings' planes are now attr[0 .. count - 1]. Slots ascend (slots[k] >= k), so
+    // moving them to their slots from the last down never overwrites one still to move; with
+    // the leading slots (position, normal, uv0: the usual Phong set) nothing moves.
+    for (uint32_t k = s.count; k-- > 0 && s.slots[k] != k;) t.attr[s.slots[k]] = t.attr[k];
+  }
+  return made;
+}
+
+template <class DP>
+HWY_INLINE size_t SetupTrianglesWith(DP dp, const SetupRecords& s, const TriangleVertices* tris, size_t n,
+                                     const CullParams& p, TriangleSetup* out, uint8_t* kept) {
+  const hn::ScalableTag<double> d;
+  static_assert(kSetupBlock % HWY_LANES(double) == 0, "whole vectors per block");
+  HWY_ALIGN double x[3][kSetupBlock], y[3][kSetupBlock];
+  EdgeBlock b;
+  size_t made = 0;
+  for (size_t base = 0; base < n; base += kSetupBlock) {
+    const size_t m = n - base < kSetupBlock ? n - base : kSetupBlock;
+    FetchVertices(s, tris + base, m, x, y);
+    for (size_t i = 0; i < m; i += hn::Lanes(d)) {
+      const hn::Vec<decltype(d)> vx[3] = {hn::Load(d, x[0] + i), hn::Load(d, x[1] + i), hn::Load(d, x[2] + i)};
+      const hn::Vec<decltype(d)> vy[3] = {hn::Load(d, y[0] + i), hn::Load(d, y[1] + i), hn::Load(d, y[2] + i)};
+      EdgeLanes(d, vx, vy, p, &b, i);
+    }
+    made += WriteBlock(dp, b, s, tris + base, m, out + made, kept + base);
+  }
+  return made;
+}
+
+HWY_NOINLINE size_t SetupTriangles(const SetupRecords& s, const TriangleVertices* tris, size_t n,
+                                   const CullParams& p, TriangleSetup* out, uint8_t* kept) {
   // Whole vectors of planes go straight into t from t.z on (a temporary array and a copy cost
   // more: the copy's loads straddle the vector stores, which defeats store forwarding), the
   // narrowest vectors that hold them (Phong without uv: 8 words), up to kSetupPlanesWritten.
-  const size_t words = size_t(count) + 2;
-  if (words <= 4) SetupPlanesWith(hn::CappedTag<float, 4>(), v, count, g, t);
-  else if (words <= 8) SetupPlanesWith(hn::CappedTag<float, 8>(), v, count, g, t);
-  else SetupPlanesWith(hn::CappedTag<float, 16>(), v, count, g, t);
-  // The varyings' planes are now attr[0 .. count - 1]. Slots ascend (slots[k] >= k), so
-  // moving them to their slots from the last down never overwrites one still to move; with
-  // the leading slots (position, normal, uv0: the usual Phong set) nothing moves.
-  for (uint32_t k = count; k-- > 0 && slots[k] != k;) t->attr[slots[k]] = t->attr[k];
+  const size_t words = size_t(s.count) + 2;
+  if (words <= 4) return SetupTrianglesWith(hn::CappedTag<float, 4>(), s, tris, n, p, out, kept);
+  if (words <= 8) return SetupTrianglesWith(hn::CappedTag<float, 8>(), s, tris, n, p, out, kept);
+  return SetupTrianglesWith(hn::CappedTag<float, 16>(), s, tris, n, p, out, kept);
 }
 
 }  // namespace tessera::simd::HWY_NAMESPACE

@@ -40,11 +40,12 @@ struct Kernels {
   // when kept (kCullSetup), anything else otherwise.
   void (*cull_triangles)(const uint32_t* indices, size_t count, const ScreenVertices& v,
                          const CullParams& p, uint8_t* codes, CullBox* boxes);
-  // The planes of one set-up triangle: setupPlanes() of setup.h, the same bits (the words of
-  // a record in vector lanes). May read kSetupPlanesOverread words past each record, and
-  // write unused planes among the first kSetupPlanesWritten.
-  void (*setup_planes)(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
-                       const PlaneDeltas& g, TriangleSetup* t);
+  // Set-up of a run of triangles: setupTriangles() of setup.h, the same bits (the integer
+  // half in lanes of triangles, then each one's planes with the words of its records in
+  // lanes). May read kSetupPlanesOverread words past each record, and write unused planes
+  // among the first kSetupPlanesWritten.
+  size_t (*setup_triangles)(const SetupRecords& s, const TriangleVertices* tris, size_t n, const CullParams& p,
+                            TriangleSetup* out, uint8_t* kept);
   // A framebuffer row: storeRowTwin() of store.h, the same bytes. With `stream`, dst's whole
   // 64-byte lines get streaming stores (when dst is 4-byte aligned): call streamFence()
   // before publishing them.

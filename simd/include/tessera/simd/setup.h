@@ -3,12 +3,13 @@
 // (missesEveryCentre) — and the batch form the
 // fast path runs first (Kernels::cull_triangles): most triangles of a dense mesh are
 // dropped there, in vectors, before the scalar set-up (engine/src/setup.cpp) sees them.
-// Then the float half, the planes (setupPlanes), which the fast path runs as the kernel
-// Kernels::setup_planes.
+// Then the float half, the planes (setupPlanes). The fast path runs both halves of a run of
+// triangles as the kernel Kernels::setup_triangles (twin: setupTriangles).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "tessera/simd/raster.h"
 #include "tessera/simd/vertex.h"
@@ -118,25 +119,83 @@ inline Plane makePlane(float a0, float da1, float da2, const PlaneDeltas& g) {
   return {a0, (da1 * g.dy2 - da2 * g.dy1) * g.inv_area, (da2 * g.dx1 - da1 * g.dx2) * g.inv_area};
 }
 
-// Words a set-up record may be read past its last word by setup_planes (its vector loads):
+// Words a set-up record may be read past its last word by setup_triangles (its vector loads):
 // arrays of records end with this many readable floats.
 inline constexpr size_t kSetupPlanesOverread = 64;
 
-// Planes from t.z on that setup_planes may write: z, inv_w and attr[0 .. 13] (the vector
+// Planes from t.z on that setup_triangles may write: z, inv_w and attr[0 .. 13] (the vector
 // stores; any target of up to 16 lanes writes at most 16 for kMaxSetupSlots varyings).
 inline constexpr size_t kSetupPlanesWritten = 16;
 
 // The planes of triangle t from the set-up records (vertex.h) of its vertices, v[0..2] in t's
 // vertex order: t.z and t.inv_w from words 2 and 3 (z, q), t.attr[slots[k]] from word
 // kSetupHead + k for k < count (count <= kMaxSetupSlots, slots ascending); nothing else of
-// t is written. The scalar twin of setup_planes, which may also overwrite the other planes
-// among the first kSetupPlanesWritten (no kernel reads a varying its draw does not set up).
+// t is written. (setup_triangles' planes may also overwrite the other planes among the
+// first kSetupPlanesWritten: no kernel reads a varying its draw does not set up.)
 inline void setupPlanes(const float* const (&v)[3], const uint8_t* slots, uint32_t count,
                         const PlaneDeltas& g, TriangleSetup* t) {
   auto plane = [&](size_t w) { return makePlane(v[0][w], v[1][w] - v[0][w], v[2][w] - v[0][w], g); };
   t->z = plane(2);
   t->inv_w = plane(3);
   for (uint32_t k = 0; k < count; ++k) t->attr[slots[k]] = plane(kSetupHead + k);
+}
+
+// Sets t.origin_x/y of t (set up by setupEdges) and returns the deltas of its planes.
+inline PlaneDeltas planeOrigin(TriangleSetup* t) {
+  const float scale = 1.0f / 256.0f;
+  t->origin_x = float(t->x[0]) * scale;
+  t->origin_y = float(t->y[0]) * scale;
+  return {float(t->x[1] - t->x[0]) * scale, float(t->y[1] - t->y[0]) * scale, float(t->x[2] - t->x[0]) * scale,
+          float(t->y[2] - t->y[0]) * scale, 65536.0f / float(t->area2)};
+}
+
+// ---- set-up of a run of triangles (Kernels::setup_triangles)
+
+// A triangle to set up: its vertex indices, after a word that set-up leaves to the caller
+// (the fast path's region entries keep which triangle of its chunk it is there).
+struct TriangleVertices {
+  uint32_t tag;
+  uint32_t vertex[3];
+};
+
+// Where set-up finds the vertices: vertex v's set-up record (vertex.h) at
+// records + (v - first) * stride floats (stride = kSetupHead + count), followed in memory by
+// kSetupPlanesOverread readable floats; the varyings they hold are slots[0 .. count),
+// ascending.
+struct SetupRecords {
+  const float* records;
+  size_t stride;
+  uint32_t first;
+  const uint8_t* slots;
+  uint32_t count;
+};
+
+// The set-up of triangles tris[0 .. n), each inside the clip volume (w > 0) and known to
+// cover a pixel centre if its box does (the cull said so): setupEdges, and when it accepts
+// the triangle, the origin and planes, into out[] in order (out has room for n: the one
+// after the last set up may be partly written). kept[k] says whether tris[k] was set up;
+// returns how many were. The scalar twin of setup_triangles, which may also write unused
+// planes among the first kSetupPlanesWritten.
+inline size_t setupTriangles(const SetupRecords& s, const TriangleVertices* tris, size_t n, const CullParams& p,
+                             TriangleSetup* out, uint8_t* kept) {
+  size_t made = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const float* r[3];
+    int32_t x[3], y[3];
+    for (int c = 0; c < 3; ++c) {
+      r[c] = s.records + size_t(tris[k].vertex[c] - s.first) * s.stride;
+      std::memcpy(&x[c], r[c], 4);
+      std::memcpy(&y[c], r[c] + 1, 4);
+    }
+    TriangleSetup& t = out[made];
+    bool swapped;
+    kept[k] = setupEdges(x, y, p, &t, &swapped);
+    if (!kept[k]) continue;
+    const float* const v[3] = {r[0], swapped ? r[2] : r[1], swapped ? r[1] : r[2]};
+    setupPlanes(v, s.slots, s.count, planeOrigin(&t), &t);
+    ++made;
+  }
+  return made;
 }
 
 // The cull of one triangle (vertex indices a, b, c): the scalar twin of cull_triangles;
