@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cassert>
+#include <cstring>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -548,9 +549,14 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         SetupVertices verts;  // for the triangles to be clipped
         VaryingList list;
         chunkVertices(chunk, &verts, &list);
+        // The counts and entries are kept for the chunk's own rectangle of regions only: a
+        // run of a mesh covers few of them, however many the frame has. (In locals: as fields
+        // of cr, which the rectangles' 16-bit stores may alias, each triangle loaded and
+        // stored all four.)
+        uint16_t chunk_x0 = kNoRegion, chunk_y0 = kNoRegion, chunk_x1 = 0, chunk_y1 = 0;
         for (size_t k = 0; k < m; ++k) {
           const size_t i = kept[k];
-          uint16_t* q = rect[k];
+          int x0, y0, x1, y1;  // the triangle's pixel box
           if (codes[i] == simd::kCullClip) {
             // Clipped here once for the box of what it gives (the regions set it up again
             // themselves); when it gives nothing, it is counted here and goes no further.
@@ -561,36 +567,25 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
               cr.counts.in += once.in;
               cr.counts.culled += once.culled;
               cr.counts.clipped += once.clipped;
-              q[0] = kNoRegion;
+              rect[k][0] = kNoRegion;
               continue;
             }
-            int x0 = made[0].min_x, y0 = made[0].min_y, x1 = made[0].max_x, y1 = made[0].max_y;
+            x0 = made[0].min_x, y0 = made[0].min_y, x1 = made[0].max_x, y1 = made[0].max_y;
             for (size_t u = 1; u < setups; ++u) {
               x0 = std::min(x0, int(made[u].min_x)), y0 = std::min(y0, int(made[u].min_y));
               x1 = std::max(x1, int(made[u].max_x)), y1 = std::max(y1, int(made[u].max_y));
             }
-            q[0] = uint16_t(x0 >> region_shift);
-            q[1] = uint16_t(y0 >> region_shift);
-            q[2] = uint16_t(x1 >> region_shift);
-            q[3] = uint16_t(y1 >> region_shift);
           } else {
             const simd::CullBox& box = boxes[i];
-            q[0] = uint16_t(box.min_x >> region_shift);
-            q[1] = uint16_t(box.min_y >> region_shift);
-            q[2] = uint16_t(box.max_x >> region_shift);
-            q[3] = uint16_t(box.max_y >> region_shift);
+            x0 = box.min_x, y0 = box.min_y, x1 = box.max_x, y1 = box.max_y;
           }
+          const uint16_t q[4] = {uint16_t(x0 >> region_shift), uint16_t(y0 >> region_shift),
+                                 uint16_t(x1 >> region_shift), uint16_t(y1 >> region_shift)};
+          std::memcpy(rect[k], q, sizeof q);
+          chunk_x0 = std::min(chunk_x0, q[0]), chunk_y0 = std::min(chunk_y0, q[1]);
+          chunk_x1 = std::max(chunk_x1, q[2]), chunk_y1 = std::max(chunk_y1, q[3]);
         }
-        // The counts and entries are kept for the chunk's own rectangle of regions only: a
-        // run of a mesh covers few of them, however many the frame has.
-        cr.x0 = cr.y0 = kNoRegion;
-        cr.x1 = cr.y1 = 0;
-        for (size_t k = 0; k < m; ++k) {
-          const uint16_t* q = rect[k];
-          if (q[0] == kNoRegion) continue;
-          cr.x0 = std::min(cr.x0, q[0]), cr.y0 = std::min(cr.y0, q[1]);
-          cr.x1 = std::max(cr.x1, q[2]), cr.y1 = std::max(cr.y1, q[3]);
-        }
+        cr.x0 = chunk_x0, cr.y0 = chunk_y0, cr.x1 = chunk_x1, cr.y1 = chunk_y1;
         const size_t local = cr.x0 <= cr.x1 ? size_t(cr.x1 - cr.x0 + 1) * size_t(cr.y1 - cr.y0 + 1) : 0;
         cr.start.assign(local + 1, 0);
         uint32_t* count = cr.start.data();
