@@ -481,7 +481,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         arena.varying_lists.push_back(list);
         words += (next - arena.vertex_base[k]) * (simd::kSetupHead + list.count);
       }
-      arena.vertex_records.resize(words + simd::kSetupPlanesOverread);  // see setup_planes
+      arena.vertex_records.resize(words + simd::kSetupPlanesOverread);  // see setup_triangles
     } else {
       arena.verts.resize(total);
     }

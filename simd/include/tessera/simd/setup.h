@@ -2,7 +2,7 @@
 // bounding box (setupEdges), and the exact no-pixel test for tiny triangles
 // (missesEveryCentre) — and the batch form the
 // fast path runs first (Kernels::cull_triangles): most triangles of a dense mesh are
-// dropped there, in vectors, before the scalar set-up (engine/src/setup.cpp) sees them.
+// dropped there, in vectors, before set-up sees them.
 // Then the float half, the planes (setupPlanes). The fast path runs both halves of a run of
 // triangles as the kernel Kernels::setup_triangles (twin: setupTriangles).
 #pragma once
