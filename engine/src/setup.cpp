@@ -64,18 +64,8 @@ void setupRecord(const ClipVertex& v, const VaryingList& list, float* out) {
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const float* a, const float* b, const float* c,
                    const VaryingList& list, TriangleSetup* out, bool covers_a_centre) {
-  int32_t x[3], y[3];
-  const float* r[3] = {a, b, c};
-  for (int i = 0; i < 3; ++i) {
-    std::memcpy(&x[i], r[i], 4);
-    std::memcpy(&y[i], r[i] + 1, 4);
-  }
-  bool swapped;
-  if (!simd::setupEdges(x, y, cullParams(frame, draw), out, &swapped)) return false;
-  if (!covers_a_centre && simd::missesEveryCentre(*out)) return false;
-  const float* const v[3] = {a, swapped ? c : b, swapped ? b : c};
-  simd::setupPlanes(v, list.slots, list.count, simd::planeOrigin(out), out);  // z, 1/w, varying / w
-  return true;
+  const float* const r[3] = {a, b, c};
+  return simd::setupRecordTriangle(r, list.slots, list.count, cullParams(frame, draw), !covers_a_centre, out);
 }
 
 bool setupTriangle(const Frame& frame, const Draw& draw, const ClipVertex& a,

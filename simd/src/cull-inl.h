@@ -25,48 +25,68 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// setupEdges() of N triangles in lanes, vertex k of lane i at (x[k][i], y[k][i]): the
+// orientation, the culls, the vertices in set-up order and the pixel box, as the cull and
+// the set-up kernel (setup-inl.h) both need them. `keep`: what setupEdges accepts.
+template <class D, class V = hn::Vec<D>>
+struct LaneEdges {
+  V area;            // twice the signed area (set-up swaps vertices 1 and 2 where < 0)
+  hn::Mask<D> swap;  // area < 0
+  hn::Mask<D> back;  // a back face, where area != 0
+  hn::Mask<D> keep;
+  V ox[3], oy[3];    // the vertices in set-up order (counter-clockwise, y down)
+  V box[4];          // min_x, min_y, max_x, max_y
+  HWY_INLINE LaneEdges(D d, const V (&x)[3], const V (&y)[3], const CullParams& p) {
+    const V zero = hn::Zero(d);
+    area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])), hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
+    swap = hn::Lt(area, zero);
+    back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);
+    keep = hn::Ne(area, zero);
+    if (p.cull_back) keep = hn::AndNot(back, keep);
+    ox[0] = x[0], ox[1] = hn::IfThenElse(swap, x[2], x[1]), ox[2] = hn::IfThenElse(swap, x[1], x[2]);
+    oy[0] = y[0], oy[1] = hn::IfThenElse(swap, y[2], y[1]), oy[2] = hn::IfThenElse(swap, y[1], y[2]);
+    // floor((lo + 127) / 256) and floor((hi - 128) / 256): the pixels whose centres lie within.
+    const V scale = hn::Set(d, 1.0 / 256.0), lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
+    auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
+    auto last_pixel = [&](V hi, int32_t size) {
+      return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
+    };
+    box[0] = first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2]));
+    box[1] = first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2]));
+    box[2] = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
+    box[3] = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
+    keep = hn::And(keep, hn::And(hn::Le(box[0], box[2]), hn::Le(box[1], box[3])));
+  }
+  // Edge k (vertex k -> k + 1 of the set-up order): its deltas and its fill-rule bias, 0 for
+  // top-left edges and -1 otherwise.
+  HWY_INLINE void edge(D d, int k, V* dx, V* dy, V* bias) const {
+    const int j = k == 2 ? 0 : k + 1;
+    const V zero = hn::Zero(d);
+    *dx = hn::Sub(ox[j], ox[k]);
+    *dy = hn::Sub(oy[j], oy[k]);
+    const auto top_left = hn::Or(hn::Lt(*dy, zero), hn::And(hn::Eq(*dy, zero), hn::Gt(*dx, zero)));
+    *bias = hn::IfThenZeroElse(top_left, hn::Set(d, -1.0));
+  }
+};
+
 // Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
 // where some vertex is outside a clip plane (2 where clipping gives nothing). box[] receives
 // the pixel boxes (min_x, min_y, max_x, max_y), meaningful in kept lanes.
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
-  const V area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])),
-                         hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
-  const auto swap = hn::Lt(area, zero);
-  auto keep = hn::Ne(area, zero);
-  if (p.cull_back) {
-    const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);  // area != 0 here
-    keep = hn::AndNot(back, keep);
-  }
-  // Vertices in set-up order (counter-clockwise, y down).
-  const V ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
-  const V oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
-
-  const V scale = hn::Set(d, 1.0 / 256.0);
-  const V lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
-  auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
-  auto last_pixel = [&](V hi, int32_t size) {
-    return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
-  };
-  const V min_x = first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2]));
-  const V min_y = first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2]));
-  const V max_x = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
-  const V max_y = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
-  keep = hn::And(keep, hn::And(hn::Le(min_x, max_x), hn::Le(min_y, max_y)));
-  box[0] = min_x, box[1] = min_y, box[2] = max_x, box[3] = max_y;
+  const LaneEdges<D> edges(d, x, y, p);
+  auto keep = edges.keep;
+  const V min_x = edges.box[0], min_y = edges.box[1], max_x = edges.box[2], max_y = edges.box[3];
+  for (int k = 0; k < 4; ++k) box[k] = edges.box[k];
+  const V (&ox)[3] = edges.ox;
+  const V (&oy)[3] = edges.oy;
 
   const auto small = hn::And(hn::Le(hn::Sub(max_x, min_x), one), hn::Le(hn::Sub(max_y, min_y), one));
   if (!hn::AllFalse(d, hn::And(keep, small))) {
     // Edge i (vertex i -> i + 1): dx * (cy - y_i) - dy * (cx - x_i) + bias >= 0 inside.
     V dx[3], dy[3], bias[3];
-    for (int i = 0; i < 3; ++i) {
-      const int j = i == 2 ? 0 : i + 1;
-      dx[i] = hn::Sub(ox[j], ox[i]);
-      dy[i] = hn::Sub(oy[j], oy[i]);
-      const auto top_left = hn::Or(hn::Lt(dy[i], zero), hn::And(hn::Eq(dy[i], zero), hn::Gt(dx[i], zero)));
-      bias[i] = hn::IfThenZeroElse(top_left, hn::Set(d, -1.0));
-    }
+    for (int i = 0; i < 3; ++i) edges.edge(d, i, &dx[i], &dy[i], &bias[i]);
     const V pixel = hn::Set(d, 256.0), half = hn::Set(d, 128.0);
     auto covers = hn::Lt(one, zero);  // all false
     for (int row = 0; row < 2; ++row) {

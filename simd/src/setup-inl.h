@@ -22,6 +22,7 @@
 
 #include <hwy/highway.h>
 
+#include "cull-inl.h"
 #include "tessera/simd/setup.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -80,56 +81,38 @@ struct EdgeBlock {
   HWY_ALIGN float delta[5][kSetupBlock];  // PlaneDeltas' fields in order
 };
 
-// setupEdges() and planeOrigin() of the triangles with 16.8 vertices (x[k], y[k]) in lanes,
-// into lanes [i, i + Lanes(d)) of *b. (Lanes setupEdges rejects hold values of no use.)
+// setupEdges() (LaneEdges of cull-inl.h) and planeOrigin() of the triangles with 16.8
+// vertices (x[k], y[k]) in lanes, into lanes [i, i + Lanes(d)) of *b. (Lanes setupEdges
+// rejects hold values of no use.)
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE void EdgeLanes(D d, const V (&x)[3], const V (&y)[3], const CullParams& p, EdgeBlock* b, size_t i) {
   const hn::Rebind<int32_t, D> di;
   const hn::Rebind<float, D> df;
-  const V zero = hn::Zero(d);
-  const V area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])),
-                         hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
-  const auto swap = hn::Lt(area, zero);
-  const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);  // where area != 0
-  auto keep = hn::Ne(area, zero);
-  if (p.cull_back) keep = hn::AndNot(back, keep);
-  const V ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
-  const V oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
+  const LaneEdges<D> edges(d, x, y, p);
   auto int32s = [&](V v, int32_t* out) { hn::Store(hn::DemoteTo(di, v), di, out + i); };
   for (int k = 0; k < 3; ++k) {
-    const int j = k == 2 ? 0 : k + 1;
-    const V dx = hn::Sub(ox[j], ox[k]), dy = hn::Sub(oy[j], oy[k]);
-    const auto top_left = hn::Or(hn::Lt(dy, zero), hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)));
-    int32s(ox[k], b->x[k]);
-    int32s(oy[k], b->y[k]);
-    int32s(hn::IfThenZeroElse(top_left, hn::Set(d, -1.0)), b->bias[k]);
+    V dx, dy, bias;
+    edges.edge(d, k, &dx, &dy, &bias);
+    int32s(edges.ox[k], b->x[k]);
+    int32s(edges.oy[k], b->y[k]);
+    int32s(bias, b->bias[k]);
   }
-  // The box as setupEdges makes it: floor((lo + 127) / 256) and floor((hi - 128) / 256).
-  const V scale = hn::Set(d, 1.0 / 256.0), lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
-  auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
-  auto last_pixel = [&](V hi, int32_t size) {
-    return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
-  };
-  const V box[4] = {first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2])), first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2])),
-                    last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width),
-                    last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height)};
-  for (int k = 0; k < 4; ++k) int32s(box[k], b->box[k]);
-  keep = hn::And(keep, hn::And(hn::Le(box[0], box[2]), hn::Le(box[1], box[3])));
-  const V flags = hn::Add(hn::IfThenElseZero(keep, hn::Set(d, double(EdgeBlock::kKept))),
-                          hn::Add(hn::IfThenElseZero(swap, hn::Set(d, double(EdgeBlock::kSwapped))),
-                                  hn::IfThenElseZero(back, hn::Set(d, double(EdgeBlock::kBack)))));
+  for (int k = 0; k < 4; ++k) int32s(edges.box[k], b->box[k]);
+  const V flags = hn::Add(hn::IfThenElseZero(edges.keep, hn::Set(d, double(EdgeBlock::kKept))),
+                          hn::Add(hn::IfThenElseZero(edges.swap, hn::Set(d, double(EdgeBlock::kSwapped))),
+                                  hn::IfThenElseZero(edges.back, hn::Set(d, double(EdgeBlock::kBack)))));
   int32s(flags, b->flags);
-  const V abs_area = hn::Abs(area);
+  const V abs_area = hn::Abs(edges.area);
   hn::Store(abs_area, d, b->area + i);
   // planeOrigin(): each int32 (or int64 area) to float is the double's one rounding to float.
   const auto fscale = hn::Set(df, 1.0f / 256.0f);
   auto scaled = [&](V v) { return hn::Mul(hn::DemoteTo(df, v), fscale); };
-  hn::Store(scaled(ox[0]), df, b->origin[0] + i);
-  hn::Store(scaled(oy[0]), df, b->origin[1] + i);
-  hn::Store(scaled(hn::Sub(ox[1], ox[0])), df, b->delta[0] + i);
-  hn::Store(scaled(hn::Sub(oy[1], oy[0])), df, b->delta[1] + i);
-  hn::Store(scaled(hn::Sub(ox[2], ox[0])), df, b->delta[2] + i);
-  hn::Store(scaled(hn::Sub(oy[2], oy[0])), df, b->delta[3] + i);
+  hn::Store(scaled(edges.ox[0]), df, b->origin[0] + i);
+  hn::Store(scaled(edges.oy[0]), df, b->origin[1] + i);
+  hn::Store(scaled(hn::Sub(edges.ox[1], edges.ox[0])), df, b->delta[0] + i);
+  hn::Store(scaled(hn::Sub(edges.oy[1], edges.oy[0])), df, b->delta[1] + i);
+  hn::Store(scaled(hn::Sub(edges.ox[2], edges.ox[0])), df, b->delta[2] + i);
+  hn::Store(scaled(hn::Sub(edges.oy[2], edges.oy[0])), df, b->delta[3] + i);
   hn::Store(hn::Div(hn::Set(df, 65536.0f), hn::DemoteTo(df, abs_area)), df, b->delta[4] + i);
 }
 

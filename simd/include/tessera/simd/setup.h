@@ -170,30 +170,38 @@ struct SetupRecords {
   uint32_t count;
 };
 
+// The set-up of one triangle from its vertices' set-up records r[0..2] (vertex.h; the
+// varyings they hold: slots[0 .. count), ascending): setupEdges, with test_centres
+// missesEveryCentre, and when both accept it, the origin and planes. False when rejected
+// (t then partly written).
+inline bool setupRecordTriangle(const float* const (&r)[3], const uint8_t* slots, uint32_t count, const CullParams& p,
+                                bool test_centres, TriangleSetup* t) {
+  int32_t x[3], y[3];
+  for (int c = 0; c < 3; ++c) {
+    std::memcpy(&x[c], r[c], 4);
+    std::memcpy(&y[c], r[c] + 1, 4);
+  }
+  bool swapped;
+  if (!setupEdges(x, y, p, t, &swapped)) return false;
+  if (test_centres && missesEveryCentre(*t)) return false;
+  const float* const v[3] = {r[0], swapped ? r[2] : r[1], swapped ? r[1] : r[2]};
+  setupPlanes(v, slots, count, planeOrigin(t), t);  // z, 1/w, varying / w
+  return true;
+}
+
 // The set-up of triangles tris[0 .. n), each inside the clip volume (w > 0) and known to
-// cover a pixel centre if its box does (the cull said so): setupEdges, and when it accepts
-// the triangle, the origin and planes, into out[] in order (out has room for n: the one
-// after the last set up may be partly written). kept[k] says whether tris[k] was set up;
-// returns how many were. The scalar twin of setup_triangles, which may also write unused
-// planes among the first kSetupPlanesWritten.
+// cover a pixel centre if its box does (the cull said so): setupRecordTriangle of each, into
+// out[] in order (out has room for n: the one after the last set up may be partly written).
+// kept[k] says whether tris[k] was set up; returns how many were. The scalar twin of
+// setup_triangles, which may also write unused planes among the first kSetupPlanesWritten.
 inline size_t setupTriangles(const SetupRecords& s, const TriangleVertices* tris, size_t n, const CullParams& p,
                              TriangleSetup* out, uint8_t* kept) {
   size_t made = 0;
   for (size_t k = 0; k < n; ++k) {
     const float* r[3];
-    int32_t x[3], y[3];
-    for (int c = 0; c < 3; ++c) {
-      r[c] = s.records + size_t(tris[k].vertex[c] - s.first) * s.stride;
-      std::memcpy(&x[c], r[c], 4);
-      std::memcpy(&y[c], r[c] + 1, 4);
-    }
-    TriangleSetup& t = out[made];
-    bool swapped;
-    kept[k] = setupEdges(x, y, p, &t, &swapped);
-    if (!kept[k]) continue;
-    const float* const v[3] = {r[0], swapped ? r[2] : r[1], swapped ? r[1] : r[2]};
-    setupPlanes(v, s.slots, s.count, planeOrigin(&t), &t);
-    ++made;
+    for (int c = 0; c < 3; ++c) r[c] = s.records + size_t(tris[k].vertex[c] - s.first) * s.stride;
+    kept[k] = setupRecordTriangle(r, s.slots, s.count, p, false, &out[made]);
+    made += kept[k];
   }
   return made;
 }
