@@ -57,8 +57,9 @@ HWY_INLINE void QuadLanes(D d, hn::Vec<hn::RebindToSigned<D>> lanes[3]) {
 // the lane's own triangle — their uv are then taken from those lanes instead of evaluated
 // again (the same expressions at the same pixels, so the same bits). kOpaqueOnly: p is an
 // opaque draw (the deferred resolve's spans), and the alpha test and blending are left out.
+// pow: PowOf(p.lighting->shininess) (read by Phong shading only).
 template <bool kOpaqueOnly, class D, class Tri>
-HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
+HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
                                  hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                  hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
                                  hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
@@ -152,7 +153,7 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
         const MF back = tri.backFacing(d);
         for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
       }
-      PhongLight(d, *p.lighting, pos, n, dl, sl);
+      PhongLight(d, *p.lighting, pow, pos, n, dl, sl);
       break;
     }
   }
@@ -174,12 +175,25 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p,
 // ShadeSpan for blocks of several triangles, out of line: inlined into ResolveTile three
 // times, ShadeSpan made GCC 12 take over 6 minutes on that function for SSSE3 alone.
 template <class D, class Tri>
-HWY_NOINLINE hn::Mask<D> ShadeMixedSpan(D d, const Tri& tri, const DrawParams& p,
+HWY_NOINLINE hn::Mask<D> ShadeMixedSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
                                         hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                         hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
                                         hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
-  return ShadeSpan<true>(d, tri, p, px, py, pass, dst, rgba, quads_in_lanes);
+  return ShadeSpan<true>(d, tri, p, pow, px, py, pass, dst, rgba, quads_in_lanes);
 }
+
+// PowOf of the draws' lighting, made again only when a draw's lighting differs from the last.
+class PowCache {
+ public:
+  const PowOf& operator()(const DrawParams& p) {
+    if (p.lighting != of_ && p.lighting != nullptr) pow_ = PowOf(p.lighting->shininess), of_ = p.lighting;
+    return pow_;
+  }
+
+ private:
+  const LightingParams* of_ = nullptr;
+  PowOf pow_{1.0f};
+};
 
 // Forward shading: colour written per fragment, in order (masked and blended draws).
 template <class D>
@@ -187,11 +201,12 @@ HWY_NOINLINE void RasterTriangleWith(D d, const TriangleSetup& t, const DrawPara
   const hn::RebindToUnsigned<D> du;
   const bool blend = p.alpha_mode == AlphaMode::kBlend;
   const UniformTri<D> tri(t);
+  PowCache pow;
   ForEachPassingSpan(d, t, tile, [&](auto px, int32_t py, auto pass, auto z, auto old_z, float* depth, size_t index) -> size_t {
     uint32_t* color = tile.color + index;
     const auto dst = hn::LoadU(du, color);
     hn::Vec<decltype(du)> rgba;
-    const auto keep = ShadeSpan<false>(d, tri, p, px, hn::Set(hn::RebindToSigned<D>(), py), pass, dst, &rgba, false);
+    const auto keep = ShadeSpan<false>(d, tri, p, pow(p), px, hn::Set(hn::RebindToSigned<D>(), py), pass, dst, &rgba, false);
     if (hn::AllFalse(d, keep)) return 0;
     hn::StoreU(hn::IfThenElse(hn::RebindMask(du, keep), rgba, dst), du, color);
     if (!blend) hn::StoreU(hn::IfThenElse(keep, z, old_z), d, depth);
@@ -304,6 +319,7 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
   const size_t stride = size_t(tile.stride);
   const VI lane = LaneIota(di, 0);
   const VI col = hn::And(lane, hn::Set(di, kCols - 1)), row_of = hn::ShiftRight<Shape::kLog2Cols>(lane);
+  PowCache pow;
   // Whether every lane to shade has its whole quad to shade, of its own triangle: then each
   // quad pixel was evaluated with that triangle (gathered or selected by its id).
   auto quadsOfOne = [&](VU ids, MF todo) {
@@ -339,7 +355,8 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
         // every lane, active or not, evaluated with them, so quads are always in lanes.
         VU rgba;
         const UniformTri<decltype(d)> tri(records[first]);
-        const MF keep = ShadeSpan<true>(d, tri, params[record_draw[first]], px, py, todo, color, &rgba, Shape::kHoldsQuads);
+        const DrawParams& p = params[record_draw[first]];
+        const MF keep = ShadeSpan<true>(d, tri, p, pow(p), px, py, todo, color, &rgba, Shape::kHoldsQuads);
         color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
       } else {
         const bool quads = quadsOfOne(ids, todo);
@@ -365,13 +382,13 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
           }
           MF keep;
           if (hn::AllFalse(d, rest)) {
-            keep = ShadeMixedSpan(d, few, params[k], px, py, here, color, &rgba, quads);
+            keep = ShadeMixedSpan(d, few, params[k], pow(params[k]), px, py, here, color, &rgba, quads);
           } else {
 #if TESSERA_TRANSPOSED_TRI
-            keep = ShadeMixedSpan(d, TransposedTri<decltype(d)>(base, safe), params[k], px, py, here, color, &rgba,
-                                  quads);
+            keep = ShadeMixedSpan(d, TransposedTri<decltype(d)>(base, safe), params[k], pow(params[k]), px, py, here,
+                                  color, &rgba, quads);
 #else
-            keep = ShadeMixedSpan(d, tri, params[k], px, py, here, color, &rgba, quads);
+            keep = ShadeMixedSpan(d, tri, params[k], pow(params[k]), px, py, here, color, &rgba, quads);
 #endif
           }
           color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);

@@ -32,10 +32,12 @@ HWY_INLINE void Normalize3(D d, V v[3]) {
   for (int i = 0; i < 3; ++i) v[i] = hn::Mul(v[i], inv);
 }
 
-// D and S (RGB) at positions p with unit normals n: phongLight() of shade.h per lane.
+// D and S (RGB) at positions p with unit normals n: phongLight() of shade.h per lane. pow is
+// PowOf(lp.shininess), made by the caller once for many vectors (its cutoff is a division
+// and a scalar exp2: made per vector, they were 6 % of a textured frame's resolve).
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V n[3], V d_out[3],
-                           V s_out[3]) {
+HWY_INLINE void PhongLight(D d, const LightingParams& lp, const PowOf& pow, const V p[3], const V n[3],
+                           V d_out[3], V s_out[3]) {
   const V one = hn::Set(d, 1.0f);
   // The view vector, normalised as Normalize3 does; its squared length and length are kept
   // for a point light at the eye (the default light for files), whose light vector is then
@@ -47,7 +49,6 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
   const V eye_inv = hn::IfThenElse(hn::Gt(eye_dist, hn::Zero(d)), hn::Div(one, eye_dist), hn::Zero(d));
   for (int i = 0; i < 3; ++i) v[i] = hn::Mul(v[i], eye_inv);
   for (int c = 0; c < 3; ++c) d_out[c] = s_out[c] = hn::Zero(d);
-  const PowOf pow(lp.shininess);
   for (int32_t li = 0; li < lp.light_count; ++li) {
     const ShadeLight& light = lp.lights[li];
     V l[3];
@@ -67,11 +68,16 @@ HWY_INLINE void PhongLight(D d, const LightingParams& lp, const V p[3], const V 
         const V inv = hn::IfThenElse(hn::Gt(dist, hn::Zero(d)), hn::Div(one, dist), hn::Zero(d));
         for (int i = 0; i < 3; ++i) l[i] = hn::Mul(l[i], inv);
       }
-      const V att = hn::Add(hn::Add(hn::Set(d, light.attenuation[0]),
-                                    hn::Mul(hn::Set(d, light.attenuation[1]), dist)),
-                            hn::Mul(hn::Set(d, light.attenuation[2]), dist2));
-      const V f = hn::Div(one, att);
-      f_att = ClampHigh(f, one);
+      // No attenuation (1, 0, 0, the default) gives f_att = 1 in every lane without the
+      // division: att is 1 where dist is finite, NaN (0 * Inf) where not, and min(1, 1/att)
+      // is 1 for both.
+      const float* c = light.attenuation;
+      if (!(c[0] == 1.0f && c[1] == 0.0f && c[2] == 0.0f)) {
+        const V att = hn::Add(hn::Add(hn::Set(d, c[0]), hn::Mul(hn::Set(d, c[1]), dist)),
+                              hn::Mul(hn::Set(d, c[2]), dist2));
+        const V f = hn::Div(one, att);
+        f_att = ClampHigh(f, one);
+      }
     }
     const V ndotl = Dot3(n, l);
     const auto lit = hn::Gt(ndotl, hn::Zero(d));
@@ -99,14 +105,14 @@ HWY_INLINE V PhongCombine(D d, float ambient_ka, V albedo, V dl, V sl) {
 
 // ---- array form (arrays.h: shadeArrayTwin)
 template <class D>
-HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> ShadeFragments(D d, const ShadeArrays& in, const float* const* planes,
-                                                          size_t i) {
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> ShadeFragments(D d, const ShadeArrays& in, const PowOf& pow,
+                                                          const float* const* planes, size_t i) {
   using V = hn::Vec<D>;
   const V pos[3] = {hn::LoadU(d, planes[0] + i), hn::LoadU(d, planes[1] + i), hn::LoadU(d, planes[2] + i)};
   V n[3] = {hn::LoadU(d, planes[3] + i), hn::LoadU(d, planes[4] + i), hn::LoadU(d, planes[5] + i)};
   Normalize3(d, n);
   V dl[3], sl[3], color[3];
-  PhongLight(d, *in.lighting, pos, n, dl, sl);
+  PhongLight(d, *in.lighting, pow, pos, n, dl, sl);
   for (int c = 0; c < 3; ++c)
     color[c] = PhongCombine(d, in.ambient_ka[c], hn::LoadU(d, planes[6 + c] + i), dl[c], sl[c]);
   return PackRgb8(d, in.srgb, color);
@@ -119,8 +125,9 @@ HWY_NOINLINE void ShadeArray(const ShadeArrays& in, size_t count, uint32_t* rgba
   const size_t n = hn::Lanes(d);
   const float* planes[9] = {in.position[0], in.position[1], in.position[2], in.normal[0], in.normal[1],
                             in.normal[2],   in.albedo[0],   in.albedo[1],   in.albedo[2]};
+  const PowOf pow(in.lighting->shininess);
   size_t i = 0;
-  for (; i + n <= count; i += n) hn::StoreU(ShadeFragments(d, in, planes, i), du, rgba + i);
+  for (; i + n <= count; i += n) hn::StoreU(ShadeFragments(d, in, pow, planes, i), du, rgba + i);
   if (i == count) return;
   // The last partial vector from zero-padded copies.
   const size_t rest = count - i;
@@ -131,7 +138,7 @@ HWY_NOINLINE void ShadeArray(const ShadeArrays& in, size_t count, uint32_t* rgba
     padded[p] = pad[p];
   }
   HWY_ALIGN uint32_t lanes[kLanes];
-  hn::Store(ShadeFragments(d, in, padded, 0), du, lanes);
+  hn::Store(ShadeFragments(d, in, pow, padded, 0), du, lanes);
   for (size_t k = 0; k < rest; ++k) rgba[i + k] = lanes[k];
 }
 
