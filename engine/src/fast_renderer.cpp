@@ -36,6 +36,7 @@
 #include <atomic>
 #include <cassert>
 #include <cstring>
+#include <cwchar>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -125,6 +126,18 @@ struct ChunkRegions {  // a culled chunk's triangles, sorted to the regions they
   // The index in start[] of region (rx, ry), which lies in the rectangle.
   size_t local(int rx, int ry) const { return size_t(ry - y0) * size_t(x1 - x0 + 1) + size_t(rx - x0); }
 };
+// n words of `value` from p: std::fill_n by glibc's vectorized wmemset where wchar_t is 32
+// bits. The engine is built for baseline x86-64, where fill_n stores 16 bytes at a time:
+// a tile's clear was 40 % of the time spent drawing sphere 512's tiles outside the kernels.
+void fillWords(void* p, uint32_t value, size_t n) {
+  if constexpr (sizeof(wchar_t) == sizeof(uint32_t)) {
+    wchar_t w;
+    std::memcpy(&w, &value, sizeof(w));
+    std::wmemset(static_cast<wchar_t*>(p), w, n);
+  } else {
+    std::fill_n(static_cast<uint32_t*>(p), n, value);
+  }
+}
 int64_t nanosecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count();
 }
@@ -369,9 +382,9 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       target.ids = once_in->ids.data();
     }
     if (tiles.state[tile] == kUntouched) {
-      std::fill_n(target.color, tiles.tileElements(), kClearColor);
-      std::fill_n(target.depth, tiles.tileElements(), 1.0f);
-      std::fill_n(target.ids, tiles.tileElements(), simd::kNoRecord);
+      fillWords(target.color, kClearColor, tiles.tileElements());
+      fillWords(target.depth, 0x3F800000u, tiles.tileElements());  // 1.0f
+      fillWords(target.ids, simd::kNoRecord, tiles.tileElements());
     }
     bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
     for (uint32_t r : bins[tile]) {
