@@ -99,7 +99,7 @@ struct Tiles {
   int size = 0, columns = 0, rows = 0, stride = 0;
   Scratch<uint32_t> color;
   Scratch<float> depth;
-  Scratch<uint32_t> ids;
+  Scratch<uint32_t> ids;    // kNoRecord outside drawTile (see there)
   Scratch<uint8_t> state;  // TileState
   size_t tileElements() const { return size_t(size) * stride; }
 };
@@ -279,7 +279,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   const size_t tile_count = size_t(tiles.columns) * tiles.rows;
   tiles.color.resize(tile_count * tiles.tileElements());
   tiles.depth.resize(tile_count * tiles.tileElements());
-  tiles.ids.resize(tile_count * tiles.tileElements());
+  tiles.ids.resize(tile_count * tiles.tileElements(), simd::kNoRecord);
   tiles.state.assign(tile_count, kUntouched);
   arena.tile_shaded.assign(tile_count, 0);
   const bool stream = fb.row_stride * size_t(fb.height) > kStreamFrameBytes;
@@ -381,10 +381,12 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
       target.depth = once_in->depth.data();
       target.ids = once_in->ids.data();
     }
+    // The ids need no clear: every array of them holds kNoRecord but while a tile is drawn
+    // (made so, and the resolve stores it back into each block it shades).
+    assert(std::all_of(target.ids, target.ids + tiles.tileElements(), [](uint32_t id) { return id == simd::kNoRecord; }));
     if (tiles.state[tile] == kUntouched) {
       fillWords(target.color, kClearColor, tiles.tileElements());
       fillWords(target.depth, 0x3F800000u, tiles.tileElements());  // 1.0f
-      fillWords(target.ids, simd::kNoRecord, tiles.tileElements());
     }
     bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
     for (uint32_t r : bins[tile]) {
@@ -665,7 +667,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         if (slots->color.size() != tiles.tileElements()) {  // a new tile size
           slots->color.resize(tiles.tileElements());
           slots->depth.resize(tiles.tileElements());
-          slots->ids.resize(tiles.tileElements());
+          slots->ids.resize(tiles.tileElements(), simd::kNoRecord);
         }
         const int rx = int(r % region_columns), ry = int(r / region_columns);
         const int tx0 = rx * region_tiles, ty0 = ry * region_tiles;
