@@ -383,7 +383,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
     // The ids need no clear: every array of them holds kNoRecord but while a tile is drawn
     // (made so, and the resolve stores it back into each block it shades).
-    assert(std::all_of(target.ids, target.ids + tiles.tileElements(), [](uint32_t id) { return id == simd::kNoRecord; }));
+    assert(std::all_of(target.ids, target.ids + tiles.tileElements(),
+                       [](uint32_t id) { return id == simd::kNoRecord; }));
     if (tiles.state[tile] == kUntouched) {
       fillWords(target.color, kClearColor, tiles.tileElements());
       fillWords(target.depth, 0x3F800000u, tiles.tileElements());  // 1.0f
