@@ -51,31 +51,78 @@ HWY_INLINE void QuadLanes(D d, hn::Vec<hn::RebindToSigned<D>> lanes[3]) {
   (void)d;
 }
 
-// shadeFragment() for the lanes in `pass` at pixels (px, py). Returns the lanes kept by the
-// alpha test and their colours in *rgba (dst: the current colours). quads_in_lanes: the
-// lanes are a BlockShape block, and each active lane's quad pixels are lanes evaluated with
-// the lane's own triangle — their uv are then taken from those lanes instead of evaluated
-// again (the same expressions at the same pixels, so the same bits). kOpaqueOnly: p is an
-// opaque draw (the deferred resolve's spans), and the alpha test and blending are left out.
-// pow: PowOf(p.lighting->shininess) (read by Phong shading only).
-template <bool kOpaqueOnly, class D, class Tri>
-HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
-                                 hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
-                                 hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
-                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
+// What a fragment's shading takes from its triangle — the lighting D and S, where it samples
+// the texture (uv and LOD), the vertex colour — made by the steps below in the order that
+// ShadeSpan picks; each lane's operations are shadeFragment()'s whatever the order. (Zeros
+// where a draw leaves a field unset: zeroing idioms cost nothing.)
+template <class D>
+struct FragmentPart {
+  hn::Vec<D> dl[3], sl[3];  // diffuse and specular light (RGB)
+  hn::Vec<D> u, v;          // texture coordinates (textured draws)
+  hn::Vec<hn::RebindToSigned<D>> lod8;
+  hn::Vec<D> color[4];      // the kColor varyings (draws with vertex colours)
+  explicit FragmentPart(D d)
+      : dl{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, sl{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, u(hn::Zero(d)),
+        v(hn::Zero(d)), lod8(hn::Zero(hn::RebindToSigned<D>())),
+        color{hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d)} {}
+};
+
+// D and S of the lanes: flat, Gouraud or Phong.
+template <class D, class Tri>
+HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
+                              const PowOf& pow, FragmentPart<D>* f) {
+  using VF = hn::Vec<D>;
+  using MF = hn::Mask<D>;
+  auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
+  switch (p.shading) {
+    case ShadingMode::kFlat:
+      for (int c = 0; c < 3; ++c) {
+        f->dl[c] = tri.at(d, kOffFlatD + c);
+        f->sl[c] = tri.at(d, kOffFlatS + c);
+      }
+      break;
+    case ShadingMode::kGouraud: {
+      // Lanes on back faces of double-sided materials take the flipped-normal lighting.
+      const MF back = p.flip_back_normals ? tri.backFacing(d) : hn::FirstN(d, 0);
+      const bool any_back = !hn::AllFalse(d, back), all_back = hn::AllTrue(d, back);
+      for (int c = 0; c < 3; ++c) {
+        if (!any_back) {
+          f->dl[c] = varying(kGouraudFront + c);
+          f->sl[c] = varying(kGouraudFront + 3 + c);
+        } else if (all_back) {
+          f->dl[c] = varying(kGouraudBack + c);
+          f->sl[c] = varying(kGouraudBack + 3 + c);
+        } else {
+          f->dl[c] = hn::IfThenElse(back, varying(kGouraudBack + c), varying(kGouraudFront + c));
+          f->sl[c] = hn::IfThenElse(back, varying(kGouraudBack + 3 + c), varying(kGouraudFront + 3 + c));
+        }
+      }
+      break;
+    }
+    case ShadingMode::kPhong: {
+      const VF pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
+      VF n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
+      Normalize3(d, n);
+      if (p.flip_back_normals) {
+        const MF back = tri.backFacing(d);
+        for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
+      }
+      PhongLight(d, *p.lighting, pow, pos, n, f->dl, f->sl);
+      break;
+    }
+  }
+}
+
+// The lanes' uv and LOD (textured draws) and vertex colours (kChannels of them). quads_in_lanes:
+// as in ShadeSpan.
+template <size_t kChannels, class D, class Tri>
+HWY_INLINE void FragmentInputs(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
+                               hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                               bool quads_in_lanes, FragmentPart<D>* f) {
   TESSERA_TAGS(D);
   using VF = hn::Vec<D>;
   using VI = hn::Vec<hn::RebindToSigned<D>>;
-  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
-  using MF = hn::Mask<D>;
-  const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
-
-  // The resolve shades opaque draws only (kOpaqueOnly), whose alpha nothing reads: texture
-  // fetch and vertex colours skip that channel there.
-  constexpr size_t kAlbedo = kOpaqueOnly ? 3 : 4;
-  VF albedo[4];
-  for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
   if (p.texture) {
     const int32_t k = p.uv_varying;
     const VF u = varying(k), v = varying(k + 1);
@@ -108,58 +155,40 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const
       lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]), hn::Sub(q01[0], q00[0]),
                        hn::Sub(q01[1], q00[1]), base.width, base.height);
     }
-    VU texel[4];
-    SampleTexture<kAlbedo>(d, *p.texture, TexelDecode(*p.texture), u, v, lod8, pass, texel);
-    for (size_t c = 0; c < kAlbedo; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
+    f->u = u;
+    f->v = v;
+    f->lod8 = lod8;
   }
   if (p.has_color)
-    for (size_t c = 0; c < kAlbedo; ++c) albedo[c] = hn::Mul(albedo[c], varying(kColor + int(c)));
-  MF keep = pass;
-  if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kMask)
-    keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);
-  if (hn::AllFalse(d, keep)) return keep;
+    for (size_t c = 0; c < kChannels; ++c) f->color[c] = varying(kColor + int(c));
+}
 
-  VF dl[3] = {hn::Zero(d), hn::Zero(d), hn::Zero(d)}, sl[3] = {dl[0], dl[0], dl[0]};
-  switch (p.shading) {
-    case ShadingMode::kFlat:
-      for (int c = 0; c < 3; ++c) {
-        dl[c] = tri.at(d, kOffFlatD + c);
-        sl[c] = tri.at(d, kOffFlatS + c);
-      }
-      break;
-    case ShadingMode::kGouraud: {
-      // Lanes on back faces of double-sided materials take the flipped-normal lighting.
-      const MF back = p.flip_back_normals ? tri.backFacing(d) : hn::FirstN(d, 0);
-      const bool any_back = !hn::AllFalse(d, back), all_back = hn::AllTrue(d, back);
-      for (int c = 0; c < 3; ++c) {
-        if (!any_back) {
-          dl[c] = varying(kGouraudFront + c);
-          sl[c] = varying(kGouraudFront + 3 + c);
-        } else if (all_back) {
-          dl[c] = varying(kGouraudBack + c);
-          sl[c] = varying(kGouraudBack + 3 + c);
-        } else {
-          dl[c] = hn::IfThenElse(back, varying(kGouraudBack + c), varying(kGouraudFront + c));
-          sl[c] = hn::IfThenElse(back, varying(kGouraudBack + 3 + c), varying(kGouraudFront + 3 + c));
-        }
-      }
-      break;
-    }
-    case ShadingMode::kPhong: {
-      const VF pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
-      VF n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
-      Normalize3(d, n);
-      if (p.flip_back_normals) {
-        const MF back = tri.backFacing(d);
-        for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
-      }
-      PhongLight(d, *p.lighting, pow, pos, n, dl, sl);
-      break;
-    }
+// The lanes' albedo (kChannels of RGBA): base colour x texel x vertex colour.
+template <size_t kChannels, class D>
+HWY_INLINE void FragmentAlbedo(D d, const DrawParams& p, const FragmentPart<D>& f, hn::Mask<D> pass,
+                               hn::Vec<D> albedo[4]) {
+  const hn::RebindToUnsigned<D> du;
+  for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
+  if (p.texture) {
+    hn::Vec<decltype(du)> texel[4];
+    SampleTexture<kChannels>(d, *p.texture, TexelDecode(*p.texture), f.u, f.v, f.lod8, pass, texel);
+    for (size_t c = 0; c < kChannels; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
   }
+  if (p.has_color)
+    for (size_t c = 0; c < kChannels; ++c) albedo[c] = hn::Mul(albedo[c], f.color[c]);
+}
+
+// The final colours: ambient + albedo x D + S, blended over dst (blended draws), encoded.
+template <bool kOpaqueOnly, class D>
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> FragmentColor(D d, const DrawParams& p, const FragmentPart<D>& f,
+                                                          const hn::Vec<D> albedo[4],
+                                                          hn::Vec<hn::RebindToUnsigned<D>> dst) {
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VU = hn::Vec<hn::RebindToUnsigned<D>>;
   VF color[3];
   for (int c = 0; c < 3; ++c) {
-    color[c] = PhongCombine(d, p.ambient_ka[c], albedo[c], dl[c], sl[c]);
+    color[c] = PhongCombine(d, p.ambient_ka[c], albedo[c], f.dl[c], f.sl[c]);
     if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kBlend) {
       const VU old = hn::And(hn::ShiftRightSame(dst, 8 * c), hn::Set(du, 255u));
       const VF prev = p.srgb ? Unorm16ToFloat(d, hn::GatherIndex(du, colorTables().srgb_decode, hn::BitCast(di, old)))
@@ -168,7 +197,39 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const
       color[c] = hn::Add(hn::Mul(Clamp01(d, color[c]), a), hn::Mul(prev, hn::Sub(hn::Set(d, 1.0f), a)));
     }
   }
-  *rgba = PackRgb8(d, p.srgb, color);
+  return PackRgb8(d, p.srgb, color);
+}
+
+// shadeFragment() for the lanes in `pass` at pixels (px, py). Returns the lanes kept by the
+// alpha test and their colours in *rgba (dst: the current colours). quads_in_lanes: the
+// lanes are a BlockShape block, and each active lane's quad pixels are lanes evaluated with
+// the lane's own triangle — their uv are then taken from those lanes instead of evaluated
+// again (the same expressions at the same pixels, so the same bits). kOpaqueOnly: p is an
+// opaque draw (the deferred resolve's spans), and the alpha test and blending are left out;
+// the lighting then comes first, so that its arithmetic overlaps the texture fetch's
+// latency (one thread: BoxTextured -4 %, Avocado -3 %), where forward shading lights only
+// the lanes that the alpha test keeps. pow: PowOf(p.lighting->shininess) (read by Phong
+// shading only).
+template <bool kOpaqueOnly, class D, class Tri>
+HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
+                                 hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                 hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
+  // The resolve shades opaque draws only (kOpaqueOnly), whose alpha nothing reads: texture
+  // fetch and vertex colours skip that channel there.
+  constexpr size_t kAlbedo = kOpaqueOnly ? 3 : 4;
+  const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
+  FragmentPart<D> f(d);
+  if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
+  FragmentInputs<kAlbedo>(d, tri, at, p, px, py, quads_in_lanes, &f);
+  hn::Vec<D> albedo[4];
+  FragmentAlbedo<kAlbedo>(d, p, f, pass, albedo);
+  hn::Mask<D> keep = pass;
+  if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kMask)
+    keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);
+  if (hn::AllFalse(d, keep)) return keep;
+  if constexpr (!kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
+  *rgba = FragmentColor<kOpaqueOnly>(d, p, f, albedo, dst);
   return keep;
 }
 
