@@ -206,10 +206,11 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> FragmentColor(D d, const DrawParams&
 // the lane's own triangle — their uv are then taken from those lanes instead of evaluated
 // again (the same expressions at the same pixels, so the same bits). kOpaqueOnly: p is an
 // opaque draw (the deferred resolve's spans), and the alpha test and blending are left out;
-// the lighting then comes first, so that its arithmetic overlaps the texture fetch's
-// latency (one thread: BoxTextured -4 %, Avocado -3 %), where forward shading lights only
-// the lanes that the alpha test keeps. pow: PowOf(p.lighting->shininess) (read by Phong
-// shading only).
+// the lighting then comes between the texture coordinates and the fetch, so that its
+// arithmetic overlaps the LOD's and the texel addresses' chains of dependent operations
+// (one thread, against the lighting after the fetch: Avocado -8 %, Duck and DamagedHelmet
+// -5 %, BoxTextured -4 %), where forward shading lights only the lanes that the alpha test
+// keeps. pow: PowOf(p.lighting->shininess) (read by Phong shading only).
 template <bool kOpaqueOnly, class D, class Tri>
 HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
                                  hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
@@ -220,8 +221,8 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const
   constexpr size_t kAlbedo = kOpaqueOnly ? 3 : 4;
   const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
   FragmentPart<D> f(d);
-  if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
   FragmentInputs<kAlbedo>(d, tri, at, p, px, py, quads_in_lanes, &f);
+  if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
   hn::Vec<D> albedo[4];
   FragmentAlbedo<kAlbedo>(d, p, f, pass, albedo);
   hn::Mask<D> keep = pass;
