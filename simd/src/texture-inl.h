@@ -218,25 +218,43 @@ HWY_INLINE void FetchTexelQuad(DU du, const TexLevel& l, VI xa, VI xb, VI ya, VI
   raw[3] = GatherTexels(du, l, xb, yb);
 }
 
-template <size_t kChannels, class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
-                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+// Bilinear filtering of level l in two halves: the fetch of the 2x2 texels, and the filter.
+// Trilinear fetches both levels before it filters either, so that the second level's
+// gathers need not wait for the first level's filter.
+template <class D>
+struct BilinearTaps {
+  hn::Vec<hn::RebindToUnsigned<D>> raw[4];  // t00, t10, t01, t11
+  hn::Vec<hn::RebindToUnsigned<D>> fx, fy;  // 8-bit weights
+};
+
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void FetchBilinear(D d, const TextureView& t, const TexLevel& l, V us, V vs, BilinearTaps<D>* taps) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
-  using VU = hn::Vec<decltype(du)>;
   const auto half = hn::Set(di, 128);
   const auto sx = hn::Sub(FixedCoord(d, us, l.width), half);
   const auto sy = hn::Sub(FixedCoord(d, vs, l.height), half);
   const auto x0 = hn::ShiftRight<8>(sx), y0 = hn::ShiftRight<8>(sy);
   const auto byte = hn::Set(di, 255);
-  const auto fx = hn::BitCast(du, hn::And(sx, byte)), fy = hn::BitCast(du, hn::And(sy, byte));
+  taps->fx = hn::BitCast(du, hn::And(sx, byte));
+  taps->fy = hn::BitCast(du, hn::And(sy, byte));
   const auto one = hn::Set(di, 1);
   const auto xa = WrapOneSide<true>(di, x0, l.width, t.sampler.wrap_s);
   const auto xb = WrapOneSide<false>(di, hn::Add(x0, one), l.width, t.sampler.wrap_s);
   const auto ya = WrapOneSide<true>(di, y0, l.height, t.sampler.wrap_t);
   const auto yb = WrapOneSide<false>(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
-  VU raw[4];
-  FetchTexelQuad(du, l, xa, xb, ya, yb, raw);
+  FetchTexelQuad(du, l, xa, xb, ya, yb, taps->raw);
+}
+
+template <size_t kChannels, class D>
+HWY_INLINE void FilterBilinear(D /*d*/, const TexelDecode& dec, const BilinearTaps<D>& taps,
+                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+  const hn::RebindToSigned<D> di;
+  const hn::RebindToUnsigned<D> du;
+  using VU = hn::Vec<decltype(du)>;
+  const auto byte = hn::Set(di, 255);
+  const VU fx = taps.fx, fy = taps.fy;
+  const VU* raw = taps.raw;
   // a * (256 - f) + b * f = a * 256 + f * (b - a): the same integer (32-bit arithmetic is
   // exact modulo 2^32, and every result here is below 2^32), with one multiply, not two.
   const auto round = hn::Set(du, 32768u);
@@ -278,6 +296,14 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
   DecodeTexels<kChannels>(du, dec, raw[3], t11);
   for (size_t c = 0; c < kChannels; ++c)
     out[c] = hn::ShiftRight<16>(hn::Add(filter(t00[c], t10[c], t01[c], t11[c]), round));
+}
+
+template <size_t kChannels, class D, class V = hn::Vec<D>>
+HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
+                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+  BilinearTaps<D> taps;
+  FetchBilinear(d, t, l, us, vs, &taps);
+  FilterBilinear<kChannels>(d, dec, taps, out);
 }
 
 // Level lv for every lane: bilinear where `linear`, nearest elsewhere.
@@ -342,6 +368,17 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
   const auto next = hn::Add(level, hn::Set(di, 1));
   const int32_t first = hn::ExtractLane(level, size_t(hn::FindFirstTrue(d, active)));
   if (hn::AllTrue(d, hn::Or(hn::RebindMask(d, hn::Eq(level, hn::Set(di, first))), hn::Not(active)))) {
+    // One level for every lane, the next for the blended ones (next exists: a lane blends
+    // only below the last level). Both bilinear: both fetched before either is filtered
+    // (one thread: Avocado -6 %, Duck, DamagedHelmet and sphere 64 -1 to -2 %).
+    if (hn::AllTrue(d, hn::Or(linear, hn::Not(active)))) {
+      BilinearTaps<D> fine, coarse;
+      FetchBilinear(d, t, t.levels[first], us, vs, &fine);
+      FetchBilinear(d, t, t.levels[first + 1], us, vs, &coarse);
+      FilterBilinear<kChannels>(d, dec, fine, out);
+      FilterBilinear<kChannels>(d, dec, coarse, b);
+      return;
+    }
     SampleLevels<kChannels>(d, t, dec, level, linear, us, vs, active, out);  // one level each: two passes
     SampleLevels<kChannels>(d, t, dec, next, linear, us, vs, blend, b);
     return;
