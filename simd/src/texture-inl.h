@@ -449,7 +449,7 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec,
   hn::Vec<decltype(du)> b[4];
   SampleTwoLevels<kChannels>(d, t, dec, level, linear, us, vs, active, blend, out, b);
   const auto fu = hn::BitCast(du, f);
-  for (size_t c = 0; c < kChannels; ++c) {  // a * (256 - f) + b * f as in SampleBilinear
+  for (size_t c = 0; c < kChannels; ++c) {  // a * (256 - f) + b * f as in FilterBilinear
     const auto mixed = hn::ShiftRight<8>(
         hn::Add(hn::Add(hn::ShiftLeft<8>(out[c]), hn::Mul(hn::Sub(b[c], out[c]), fu)), hn::Set(du, 128u)));
     out[c] = hn::IfThenElse(hn::RebindMask(du, blend), mixed, out[c]);
