@@ -485,7 +485,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     // With Phong shading, set-up reads only compact set-up records (a quarter to a third of
     // a full vertex's 140 bytes: dense meshes are bound by that traffic), and the rare
     // triangle to be clipped has its vertices transformed again.
-    arena.screen.resize(total);
+    growTo(arena.screen, total);
     arena.record_base.clear();
     arena.varying_lists.clear();
     if (from_records) {
@@ -497,9 +497,9 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         arena.varying_lists.push_back(list);
         words += (next - arena.vertex_base[k]) * (simd::kSetupHead + list.count);
       }
-      arena.vertex_records.resize(words + simd::kSetupPlanesOverread);  // see setup_triangles
+      growTo(arena.vertex_records, words + simd::kSetupPlanesOverread);  // see setup_triangles
     } else {
-      arena.verts.resize(total);
+      growTo(arena.verts, total);
     }
     forEach(arena.vertex_jobs.size(), 2, [&](size_t i) {
       const VertexJob& job = arena.vertex_jobs[i];
@@ -536,7 +536,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     };
     for (size_t coded_first = 0; coded_first < arena.chunks.size(); coded_first += kCullBatchChunks) {
       const size_t batch = std::min(arena.chunks.size() - coded_first, kCullBatchChunks);
-      arena.codes.resize(batch * kChunkTriangles);
+      growTo(arena.codes, batch * kChunkTriangles);
       if (arena.regions.size() < batch) arena.regions.resize(batch, ChunkRegions(arena.hooks));
       // Culls chunk j of the batch and sorts the triangles it keeps to their regions.
       auto sortToRegions = [&](size_t j) {
@@ -617,7 +617,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         }
         for (size_t r = 1; r < local; ++r) count[r] += count[r - 1];
         if (local) count[local] = count[local - 1];
-        cr.entries.resize(count[local]);
+        growTo(cr.entries, count[local]);
         RegionEntry* entries = cr.entries.data();
         for (size_t k = m; k-- > 0;) {  // backwards, so that start[k] ends at region k's first
           const uint32_t i = kept[k];
