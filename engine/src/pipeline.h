@@ -72,8 +72,8 @@ size_t scratchBytes(const Scratch<T>& v) { return v.capacity() * sizeof(T); }
 
 // At least n elements in v, which never shrinks: for buffers written before they are read, so
 // that sizes changing from one use to the next (draw groups, batches) do not value-initialize
-// the difference each time — a frame of Buggy's two groups zero-filled ~6 MB of set-up
-// records on the calling thread, a serial ~5 % of it on one thread.
+// the difference each time — Buggy's two draw groups had ~6 MB of set-up records zero-filled
+// per frame on the calling thread (~0.2 ms, at any thread count).
 template <class T>
 void growTo(Scratch<T>& v, size_t n) {
   if (v.size() < n) v.resize(n);
