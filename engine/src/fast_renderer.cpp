@@ -349,7 +349,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   if (bad_index) return checkIndices(scene);
 
   Scratch<Scratch<uint32_t>>& bins = arena.bins;
-  if (bins.size() < tile_count) bins.resize(tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
+  growTo(bins, tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
   for (auto& bin : bins) bin.clear();
   // Regions: squares of whole tiles, kRegionPixels a side (one tile when tiles are larger).
   const int region_tiles = std::max(1, kRegionPixels / tiles.size);
@@ -537,7 +537,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     for (size_t coded_first = 0; coded_first < arena.chunks.size(); coded_first += kCullBatchChunks) {
       const size_t batch = std::min(arena.chunks.size() - coded_first, kCullBatchChunks);
       growTo(arena.codes, batch * kChunkTriangles);
-      if (arena.regions.size() < batch) arena.regions.resize(batch, ChunkRegions(arena.hooks));
+      growTo(arena.regions, batch, ChunkRegions(arena.hooks));
       // Culls chunk j of the batch and sorts the triangles it keeps to their regions.
       auto sortToRegions = [&](size_t j) {
         const Chunk& chunk = arena.chunks[coded_first + j];

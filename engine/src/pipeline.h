@@ -78,6 +78,11 @@ template <class T>
 void growTo(Scratch<T>& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
+// The same, new elements copies of `fill` (for elements that own memory of their own).
+template <class T>
+void growTo(Scratch<T>& v, size_t n, const T& fill) {
+  if (v.size() < n) v.resize(n, fill);
+}
 
 struct ClipVertex {
   float pos[4];  // clip space x, y, z, w
