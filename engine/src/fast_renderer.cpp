@@ -304,7 +304,10 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   }
   // body(i) for i in [0, n), on the workers when there are at least min_parallel items.
   // Whoever ran a body fences its streaming stores (writeTile) before the join.
-  auto forEach = [&](size_t n, size_t min_parallel, auto&& body) {
+  // item_by_item: the range is split down to single items (simple_partitioner), for items of
+  // unequal work, so that the last piece a worker takes is one item; the workers still take
+  // whole halves first, neighbouring items together.
+  auto forEach = [&](size_t n, size_t min_parallel, auto&& body, bool item_by_item = false) {
     if (threads == 1 || n < min_parallel) {
       for (size_t i = 0; i < n; ++i) body(i);
       simd::streamFence();
@@ -324,11 +327,16 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     work();
     for (std::thread& h : helpers) h.join();
 #else
+    auto run = [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+      simd::streamFence();
+    };
+    const tbb::blocked_range<size_t> items(0, n, 1);
     arena.workers->execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) body(i);
-        simd::streamFence();
-      });
+      if (item_by_item)
+        tbb::parallel_for(items, run, tbb::simple_partitioner());
+      else
+        tbb::parallel_for(items, run);
     });
 #endif
   };
@@ -760,7 +768,10 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         region_ns.fetch_add(nanosecondsSince(begin) - drawing_ns, std::memory_order_relaxed);
         tile_ns.fetch_add(drawing_ns, std::memory_order_relaxed);
       };
-      forEach(arena.busy.size(), 2, runRegion);
+      // Region by region: the default partitioning stopped at pieces of several regions, so
+      // one worker could still run a piece when the other had finished (two threads: the
+      // bunny's frames -3 to -4 % this way, the other scenes within +-1.5 %).
+      forEach(arena.busy.size(), 2, runRegion, true);
       for (size_t r : arena.busy) arena.region_counts[r].addTo(stats);
       // The region phase's wall time, split between set-up and tiles as its workers spent it.
       const double ms = clock.lap(), su = double(region_ns), ti = double(tile_ns);
