@@ -80,6 +80,13 @@ constexpr size_t kWindowVertices = 1 << 20;  // a larger draw goes in windows of
 constexpr int kRowPadding = 16;           // lets kernels load/store whole vectors at row ends
 constexpr uint32_t kRecordsAhead = 8;     // set-up prefetches (region entries ahead)
 constexpr uint32_t kSetupRun = 32;        // region entries set up by one setup_triangles
+// Set-up's prefetches of vertex records (see runRegion), runs ahead within a span (a chunk's
+// entries for one region) and spans ahead across them. kRunsAhead 3 against 1 (interleaved
+// runs): one thread grid 1000 -4.8 %, sphere 512 -2.7 %, Buggy -2.4 %, the bunny -0.6 %; two
+// -3.8 / -0.6 / -3.3 / -0.2 % (2 gained about half, 4 tied with 3). kSpansAhead 2 against
+// none, one thread: grid 1000 -4.5 %, the other dense scenes within +-1 % (1 tied, 4 slower).
+constexpr uint32_t kRunsAhead = 3;
+constexpr size_t kSpansAhead = 2;
 
 constexpr uint32_t kClearColor = 0xFF000000u;
 // A larger framebuffer is written by streaming stores (store.h): it does not fit in a core's
@@ -697,12 +704,49 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
         SetupCounts& counts = arena.region_counts[r];
         counts = {};
         SetupCounts elsewhere;  // a triangle's counts go to its first region only
+        struct Span {
+          uint32_t chunk, first, end;  // the region's entries [first, end) of the batch's chunk
+        };
+        Span spans[kCullBatchChunks];
+        size_t span_count = 0;
         for (size_t j = 0; j < batch; ++j) {
           const ChunkRegions& cr = arena.regions[j];
           if (rx < cr.x0 || rx > cr.x1 || ry < cr.y0 || ry > cr.y1) continue;
           const size_t at = cr.local(rx, ry);
-          const uint32_t first = cr.start[at], end = cr.start[at + 1];
-          if (first == end) continue;
+          if (cr.start[at] != cr.start[at + 1]) spans[span_count++] = {uint32_t(j), cr.start[at], cr.start[at + 1]};
+        }
+        // The batch's vertex records have left the cache since the cull read them (a region
+        // takes a scattered few of each chunk, which the hardware does not predict): those of
+        // entries [from, to) are fetched ahead of their set-up.
+        auto prefetchRecords = [](const SetupVertices& v, const RegionEntry* entries, uint32_t from, uint32_t to) {
+          if (!v.records) return;
+          for (uint32_t a = from; a < to; ++a)
+            for (int c = 0; c < 3; ++c) __builtin_prefetch(v.records + (entries[a].vertex[c] - v.first_vertex) * v.stride);
+        };
+        // Within a span, the records of the run kRunsAhead runs on while a run is set up
+        // (below); across spans, the first kRunsAhead runs' entries kSpansAhead + 1 spans ahead
+        // and their records kSpansAhead ahead, as a dense mesh's spans are mostly a single run.
+        auto prefetchSpanEntries = [&](const Span& sp) {
+          const RegionEntry* e = arena.regions[sp.chunk].entries.data() + sp.first;
+          const uint32_t n = std::min(sp.end - sp.first, kRunsAhead * kSetupRun);
+          for (uint32_t a = 0; a < n; a += 64 / sizeof(RegionEntry)) __builtin_prefetch(e + a);
+          __builtin_prefetch(e + n - 1);
+        };
+        auto prefetchSpanRecords = [&](const Span& sp) {
+          SetupVertices v;
+          VaryingList list;
+          chunkVertices(arena.chunks[coded_first + sp.chunk], &v, &list);
+          prefetchRecords(v, arena.regions[sp.chunk].entries.data(), sp.first,
+                          std::min(sp.end, sp.first + kRunsAhead * kSetupRun));
+        };
+        for (size_t u = 0; u < std::min(span_count, kSpansAhead + 1); ++u) prefetchSpanEntries(spans[u]);
+        for (size_t u = 0; u < std::min(span_count, kSpansAhead); ++u) prefetchSpanRecords(spans[u]);
+        for (size_t u = 0; u < span_count; ++u) {
+          if (u + kSpansAhead + 1 < span_count) prefetchSpanEntries(spans[u + kSpansAhead + 1]);
+          if (u + kSpansAhead < span_count) prefetchSpanRecords(spans[u + kSpansAhead]);
+          const size_t j = spans[u].chunk;
+          const ChunkRegions& cr = arena.regions[j];
+          const uint32_t first = spans[u].first, end = spans[u].end;
           const Chunk& chunk = arena.chunks[coded_first + j];
           const Draw& draw = draws[chunk.draw];
           SetupVertices verts;
@@ -719,15 +763,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             for (int ty = y0; ty <= y1; ++ty)
               for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(m));
           };
-          // The batch's vertex records have left the cache since the cull read them (a region
-          // takes a scattered few of each chunk, which the hardware does not predict): those of
-          // the entries ahead are fetched while these are set up.
-          auto prefetch = [&](uint32_t from, uint32_t to) {
-            if (!verts.records) return;
-            for (uint32_t a = from; a < std::min(to, end); ++a)
-              for (int c = 0; c < 3; ++c)
-                __builtin_prefetch(verts.records + (entries[a].vertex[c] - verts.first_vertex) * verts.stride);
-          };
+          auto prefetch = [&](uint32_t from, uint32_t to) { prefetchRecords(verts, entries, from, std::min(to, end)); };
           for (uint32_t q = first; q < end;) {
             const uint32_t i = entries[q].tag & ~kOwner;
             if (verts.records && codes[i] == simd::kCullSetup) {
@@ -738,7 +774,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
               while (run < kSetupRun && q + run < end && codes[entries[q + run].tag & ~kOwner] == simd::kCullSetup)
                 ++run;
               if (used + run > kRegionSlots) flush(false);
-              prefetch(q + run, q + 2 * run);
+              prefetch(q + kRunsAhead * run, q + (kRunsAhead + 1) * run);
               uint8_t kept[kSetupRun];
               const size_t made = setupRecordTriangles(frame, draw, verts, list, entries + q, run, &slots->records[used], kept);
               for (uint32_t k = 0; k < run; ++k) {
