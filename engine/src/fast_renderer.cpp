@@ -111,6 +111,30 @@ struct Tiles {
   size_t tileElements() const { return size_t(size) * stride; }
 };
 
+// A tile's bin: its triangles' record indices, in submission order. The count is kept apart
+// from the storage, which only grows, so that an append is an inline compare and store:
+// std::vector's push_back stayed a call in the region loop (GCC's inlining limits in this
+// large function), ~2 % of the dense scenes' samples. Interleaved runs, min of 5: one thread
+// grid 1000, sphere 512, Buggy, the bunny -0.9 to -2.1 %; two threads -0.6 to -1.6 %.
+class Bin {
+ public:
+  explicit Bin(const Allocator* h) : slots_(h) {}
+  void push(uint32_t record) {
+    if (count_ == slots_.size()) grow();
+    slots_[count_++] = record;
+  }
+  const uint32_t* begin() const { return slots_.data(); }
+  const uint32_t* end() const { return slots_.data() + count_; }
+  bool empty() const { return count_ == 0; }
+  void clear() { count_ = 0; }
+  size_t bytes() const { return scratchBytes(slots_); }
+
+ private:
+  __attribute__((noinline)) void grow() { slots_.resize(slots_.empty() ? 64 : 2 * slots_.size()); }
+  Scratch<uint32_t> slots_;
+  size_t count_ = 0;
+};
+
 struct VertexJob {  // vertices [first, last) of draws[draw]
   uint32_t draw;
   size_t first, last;
@@ -228,7 +252,7 @@ struct FastArena {
         hooks(h) {}
   Tiles tiles;
   Scratch<uint64_t> tile_shaded;  // per tile: fragments shaded (summed after the frame)
-  Scratch<Scratch<uint32_t>> bins;
+  Scratch<Bin> bins;
   Scratch<ChunkRegions> regions;   // per chunk of the cull batch
   Scratch<SetupCounts> region_counts;
   Scratch<uint32_t> busy;          // the regions with triangles in the cull batch
@@ -261,7 +285,7 @@ struct FastArena {
                scratchBytes(vertex_base) + scratchBytes(record_base) + scratchBytes(varying_lists) +
                scratchBytes(vertex_first) + scratchBytes(vertex_jobs) + scratchBytes(chunks) +
                scratchBytes(codes) + scratchBytes(views) + scratchBytes(params);
-    for (const auto& bin : bins) n += scratchBytes(bin);
+    for (const Bin& bin : bins) n += bin.bytes();
     for (const ChunkRegions& r : regions) n += scratchBytes(r.start) + scratchBytes(r.entries);
     for (const RegionRecords& r : slots)
       n += scratchBytes(r.records) + scratchBytes(r.draw) + scratchBytes(r.color) + scratchBytes(r.depth) +
@@ -363,8 +387,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   });
   if (bad_index) return checkIndices(scene);
 
-  Scratch<Scratch<uint32_t>>& bins = arena.bins;
-  growTo(bins, tile_count, Scratch<uint32_t>(ScratchAllocator<uint32_t>(arena.hooks)));
+  Scratch<Bin>& bins = arena.bins;
+  growTo(bins, tile_count, Bin(arena.hooks));
   for (auto& bin : bins) bin.clear();
   // Regions: squares of whole tiles, kRegionPixels a side (one tile when tiles are larger).
   const int region_tiles = std::max(1, kRegionPixels / tiles.size);
@@ -761,7 +785,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
             const int x0 = std::max(tx0, t.min_x >> shift), y0 = std::max(ty0, t.min_y >> shift);
             const int x1 = std::min(tx1, t.max_x >> shift), y1 = std::min(ty1, t.max_y >> shift);
             for (int ty = y0; ty <= y1; ++ty)
-              for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push_back(uint32_t(m));
+              for (int tx = x0; tx <= x1; ++tx) bins[size_t(ty) * tiles.columns + tx].push(uint32_t(m));
           };
           auto prefetch = [&](uint32_t from, uint32_t to) { prefetchRecords(verts, entries, from, std::min(to, end)); };
           for (uint32_t q = first; q < end;) {
