@@ -347,7 +347,8 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
 #if TESSERA_TSAN
     // ThreadSanitizer cannot see the synchronisation inside Debian's uninstrumented libtbb,
     // so under TSan the same fork-join runs on plain threads that it can see: every race
-    // it reports is then in tessera's own code.
+    // it reports is then in tessera's own code. Items go one at a time here anyway.
+    (void)item_by_item;
     std::atomic<size_t> next{0};
     auto work = [&] {
       for (size_t i; (i = next.fetch_add(1)) < n;) body(i);
