@@ -425,8 +425,13 @@ TEST_P(Kernels, CullMatchesScalar) {
     for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
     std::shuffle(order.begin(), order.end(), g.rng);
     const int32_t lo = -32768 * 256, hi = 49152 * 256;  // the 16.8 snap's clamp
+    // Every other configuration of these only near triangles (each vertex within 2^13 of the
+    // first, as in dense meshes): whole vectors of them take the kernel's 32-bit lanes, and
+    // kind 5 reaches their limit, with now and then a vertex just past it.
+    const bool near_only = config % 4 == 1;
     for (size_t t = 0; t < count; ++t) {
-      const int kind = int(g.below(5));
+      const int kinds_near[4] = {0, 1, 4, 5};
+      const int kind = near_only ? kinds_near[g.below(4)] : int(g.below(5));
       tiny[t] = kind <= 1;
       // Sometimes the three share an outside plane (the clipper drops those whole).
       const int32_t shared = g.chance(0.04f) ? int32_t(1u << g.below(32)) : 0;
@@ -440,11 +445,18 @@ TEST_P(Kernels, CullMatchesScalar) {
           case 1: x += g.range(-600, 600), y += g.range(-600, 600); break;   // a 2x2 box or so
           case 2: x += g.range(-20000, 20000), y += g.range(-20000, 20000); break;
           case 3: x = g.range(lo, hi), y = g.range(lo, hi); break;  // anywhere, extremes too
+          case 5:  // as far as the near limit (8191), rarely one past it
+            if (k > 0) {
+              const int32_t reach = g.chance(0.01f) ? 8192 : 8191;
+              x += g.chance(0.3f) ? (g.chance(0.5f) ? reach : -reach) : g.range(-reach, reach);
+              y += g.chance(0.3f) ? (g.chance(0.5f) ? reach : -reach) : g.range(-reach, reach);
+            }
+            break;
           default:                                                  // degenerate and axis-aligned
             if (k > 0) x = g.chance(0.5f) ? cx : cx + g.range(-512, 512), y = g.chance(0.5f) ? cy : cy + g.range(-512, 512);
         }
-        if (g.chance(0.02f)) x = g.chance(0.5f) ? lo : hi;
-        if (g.chance(0.02f)) y = g.chance(0.5f) ? lo : hi;
+        if (!near_only && g.chance(0.02f)) x = g.chance(0.5f) ? lo : hi;
+        if (!near_only && g.chance(0.02f)) y = g.chance(0.5f) ? lo : hi;
         x = std::clamp(x, lo, hi);
         y = std::clamp(y, lo, hi);
         const uint32_t v = order[3 * t + k];

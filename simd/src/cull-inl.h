@@ -2,9 +2,10 @@
 // box, and missesEveryCentre() of setup.h) over a batch of triangles, in double lanes. 16.8
 // coordinates, the area's products and the edge functions at the few pixel centres of a
 // tiny triangle are all integers below 2^51, so every step is exact in doubles and gives
-// their 64-bit integer results; floor() of a coordinate / 256 is its arithmetic shift. No
-// branch depends on one triangle, so the dense meshes' random drop/keep pattern costs no
-// mispredictions.
+// their 64-bit integer results; floor() of a coordinate / 256 is its arithmetic shift.
+// Where gathers fetch the vertices, a vector of triangles that are all small (a dense
+// mesh's) runs in 32-bit lanes instead, exact there (CullCodes32). No branch depends on one
+// triangle, so the dense meshes' random drop/keep pattern costs no mispredictions.
 #if defined(TESSERA_SIMD_CULL_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_CULL_INL_H_
 #undef TESSERA_SIMD_CULL_INL_H_
@@ -112,6 +113,60 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
 
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
 #define TESSERA_CULL_GATHERS 1
+// CullCodes in 32-bit lanes, twice as many per vector and no conversions, for groups of
+// triangles whose vertices lie within kNear of their first vertex on both axes (or that go to
+// the clipper, whose codes need no arithmetic): then the area (below 2^27 in magnitude), the
+// box and the edge functions at a tiny box's centres (below 2^30) are exact in 32 bits, the
+// same integers as in the double lanes; floor(v / 256) is the arithmetic shift.
+constexpr int32_t kNear = 1 << 13;  // 32 pixels in 16.8
+template <class DI, class VI = hn::Vec<DI>>
+HWY_INLINE VI CullCodes32(DI di, const VI (&x)[3], const VI (&y)[3], VI clip, const CullParams& p, VI (&box)[4]) {
+  const VI zero = hn::Zero(di), one = hn::Set(di, 1), two = hn::Set(di, 2);  // (no integer Le, Ge here)
+  const VI area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])), hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
+  const auto swap = hn::Lt(area, zero);
+  const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);
+  auto keep = hn::Ne(area, zero);
+  if (p.cull_back) keep = hn::AndNot(back, keep);
+  const VI ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
+  const VI oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
+  const VI lo_bias = hn::Set(di, 127), hi_bias = hn::Set(di, 128);
+  box[0] = hn::Max(zero, hn::ShiftRight<8>(hn::Add(hn::Min(hn::Min(x[0], x[1]), x[2]), lo_bias)));
+  box[1] = hn::Max(zero, hn::ShiftRight<8>(hn::Add(hn::Min(hn::Min(y[0], y[1]), y[2]), lo_bias)));
+  box[2] = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<8>(hn::Sub(hn::Max(hn::Max(x[0], x[1]), x[2]), hi_bias)));
+  box[3] = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<8>(hn::Sub(hn::Max(hn::Max(y[0], y[1]), y[2]), hi_bias)));
+  keep = hn::And(keep, hn::Not(hn::Or(hn::Lt(box[2], box[0]), hn::Lt(box[3], box[1]))));
+  const auto small = hn::And(hn::Lt(hn::Sub(box[2], box[0]), two), hn::Lt(hn::Sub(box[3], box[1]), two));
+  if (!hn::AllFalse(di, hn::And(keep, small))) {
+    VI dx[3], dy[3], bias[3];
+    for (int i = 0; i < 3; ++i) {
+      const int j = i == 2 ? 0 : i + 1;
+      dx[i] = hn::Sub(ox[j], ox[i]);
+      dy[i] = hn::Sub(oy[j], oy[i]);
+      const auto top_left = hn::Or(hn::Lt(dy[i], zero), hn::And(hn::Eq(dy[i], zero), hn::Gt(dx[i], zero)));
+      bias[i] = hn::IfThenZeroElse(top_left, hn::Set(di, -1));
+    }
+    auto covers = hn::Lt(one, zero);  // all false
+    for (int row = 0; row < 2; ++row) {
+      const VI py = hn::Add(box[1], hn::Set(di, row));
+      const VI cy = hn::Add(hn::ShiftLeft<8>(py), hi_bias);
+      for (int col = 0; col < 2; ++col) {
+        const VI px = hn::Add(box[0], hn::Set(di, col));
+        const VI cx = hn::Add(hn::ShiftLeft<8>(px), hi_bias);
+        auto inside = hn::Not(hn::Or(hn::Lt(box[2], px), hn::Lt(box[3], py)));
+        for (int i = 0; i < 3; ++i) {
+          const VI e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
+          inside = hn::AndNot(hn::Lt(e, zero), inside);
+        }
+        covers = hn::Or(covers, inside);
+      }
+    }
+    keep = hn::And(keep, hn::Or(hn::Not(small), covers));
+  }
+  const VI code = hn::IfThenElseZero(keep, hn::Set(di, int32_t(kCullSetup)));
+  return hn::IfThenElse(hn::Eq(clip, hn::Set(di, 2)), zero,
+                        hn::IfThenElse(hn::Ne(clip, zero), hn::Set(di, int32_t(kCullClip)), code));
+}
+
 // Triangles [0, count - count % N) in groups of N = 2 * Lanes(d), each group's vertex fields
 // fetched by 32-bit gathers (nine per group, where the scalar transposition below loads and
 // converts them one by one) and culled in two halves of double lanes. Returns how many (it
@@ -154,6 +209,22 @@ HWY_INLINE size_t CullGathered(D d, const uint32_t* indices, size_t count, const
     const VI gone = hn::Or(all, hn::And(any, hn::Set(di, int32_t(kOutcodeNonFinite))));
     const VI clip = hn::IfThenElse(hn::Ne(gone, zero), hn::Set(di, 2),
                                    hn::IfThenElseZero(hn::Ne(any, zero), hn::Set(di, 1)));
+    // A dense mesh's groups are all near: one vector of 32-bit lanes instead of two of doubles.
+    const VI reach = hn::Set(di, kNear);
+    auto within = [&](const VI (&v)[3]) {
+      return hn::And(hn::Lt(hn::Abs(hn::Sub(v[1], v[0])), reach), hn::Lt(hn::Abs(hn::Sub(v[2], v[0])), reach));
+    };
+    if (hn::AllTrue(di, hn::Or(hn::Ne(clip, zero), hn::And(within(vx), within(vy))))) {
+      VI b[4];
+      const VI code = CullCodes32(di, vx, vy, clip, p, b);
+      hn::StoreU(hn::DemoteTo(d8, code), d8, codes + done);
+      if (boxes) {
+        const VI low16 = hn::Set(di, 0xFFFF);
+        auto pair = [&](VI lo, VI hi) { return hn::BitCast(du, hn::Or(hn::And(lo, low16), hn::ShiftLeft<16>(hi))); };
+        hn::StoreInterleaved2(pair(b[0], b[1]), pair(b[2], b[3]), du, reinterpret_cast<uint32_t*>(boxes + done));
+      }
+      continue;
+    }
     hn::Vec<decltype(dh)> code32[2];
     for (int h = 0; h < 2; ++h) {
       auto half = [&](VI w) { return hn::PromoteTo(d, h ? hn::UpperHalf(dh, w) : hn::LowerHalf(dh, w)); };
