@@ -542,7 +542,7 @@ TEST_P(Kernels, SetupTrianglesMatchesScalar) {
     for (float& w : words) w = g.chance(0.03f) ? specialFloat(g) : g.in(-scale, scale);
     const int32_t lo = -32768 * 256, hi = 49152 * 256;  // the 16.8 snap's clamp
     const int32_t cx = g.range(-3 * 256, (p.width + 3) * 256), cy = g.range(-3 * 256, (p.height + 3) * 256);
-    const int32_t spread = g.pick({300, 2000, 100000, hi});
+    const int32_t spread = g.pick({300, 2000, 4096, 100000, hi});  // 4096: about the 32-bit lanes' limit
     for (size_t v = 0; v < vertices; ++v) {
       int32_t xy[2] = {std::clamp(cx + g.range(-spread, spread), lo, hi), std::clamp(cy + g.range(-spread, spread), lo, hi)};
       if (g.chance(0.1f)) xy[g.below(2)] = g.chance(0.5f) ? cx : cy;  // shared lines: axis-aligned edges

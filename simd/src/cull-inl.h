@@ -4,7 +4,7 @@
 // tiny triangle are all integers below 2^51, so every step is exact in doubles and gives
 // their 64-bit integer results; floor() of a coordinate / 256 is its arithmetic shift.
 // Where gathers fetch the vertices, a vector of triangles that are all small (a dense
-// mesh's) runs in 32-bit lanes instead, exact there (CullCodes32). No branch depends on one
+// mesh's) runs in 32-bit lanes instead, exact there (kNear). No branch depends on one
 // triangle, so the dense meshes' random drop/keep pattern costs no mispredictions.
 #if defined(TESSERA_SIMD_CULL_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_CULL_INL_H_
@@ -26,11 +26,53 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// The few steps that differ between double lanes and 32-bit lanes; the rest of LaneEdges and
+// CullCodes is the same code for both. (Highway has no integer Le / Ge: Not of Lt, which for
+// the finite doubles here is Le.)
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V FloorDiv256(D d, V v) {  // floor(v / 256), exact in both
+  if constexpr (hwy::IsFloat<hn::TFromD<D>>()) {
+    return hn::Floor(hn::Mul(v, hn::Set(d, 1.0 / 256.0)));
+  } else {
+    (void)d;
+    return hn::ShiftRight<8>(v);
+  }
+}
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Times256(D d, V v) {
+  if constexpr (hwy::IsFloat<hn::TFromD<D>>()) {
+    return hn::Mul(v, hn::Set(d, 256.0));
+  } else {
+    (void)d;
+    return hn::ShiftLeft<8>(v);
+  }
+}
+template <class V>
+HWY_INLINE auto AtMost(V a, V b) {  // a <= b
+  return hn::Not(hn::Lt(b, a));
+}
+
+// Vectors of 32-bit lanes can take triangles whose vertices lie within kNear of their first
+// vertex on both axes: then the area (below 2^27 in magnitude), the box and the edge
+// functions at the centres of a tiny box (below 2^30) are exact in 32 bits, the same integers
+// as in double lanes, with twice the lanes per vector and no conversions.
+constexpr int32_t kNear = 1 << 13;  // 32 pixels in 16.8
+template <class DI, class VI = hn::Vec<DI>>
+HWY_INLINE hn::Mask<DI> Near(DI di, const VI (&x)[3], const VI (&y)[3]) {
+  const VI reach = hn::Set(di, kNear);
+  auto within = [&](const VI (&v)[3]) {
+    return hn::And(hn::Lt(hn::Abs(hn::Sub(v[1], v[0])), reach), hn::Lt(hn::Abs(hn::Sub(v[2], v[0])), reach));
+  };
+  return hn::And(within(x), within(y));
+}
+
 // setupEdges() of N triangles in lanes, vertex k of lane i at (x[k][i], y[k][i]): the
 // orientation, the culls, the vertices in set-up order and the pixel box, as the cull and
-// the set-up kernel (setup-inl.h) both need them. `keep`: what setupEdges accepts.
+// the set-up kernel (setup-inl.h) both need them. `keep`: what setupEdges accepts. D: double
+// lanes, or int32 lanes whose triangles are Near.
 template <class D, class V = hn::Vec<D>>
 struct LaneEdges {
+  using T = hn::TFromD<D>;
   V area;            // twice the signed area (set-up swaps vertices 1 and 2 where < 0)
   hn::Mask<D> swap;  // area < 0
   hn::Mask<D> back;  // a back face, where area != 0
@@ -47,16 +89,14 @@ struct LaneEdges {
     ox[0] = x[0], ox[1] = hn::IfThenElse(swap, x[2], x[1]), ox[2] = hn::IfThenElse(swap, x[1], x[2]);
     oy[0] = y[0], oy[1] = hn::IfThenElse(swap, y[2], y[1]), oy[2] = hn::IfThenElse(swap, y[1], y[2]);
     // floor((lo + 127) / 256) and floor((hi - 128) / 256): the pixels whose centres lie within.
-    const V scale = hn::Set(d, 1.0 / 256.0), lo_bias = hn::Set(d, 127.0), hi_bias = hn::Set(d, 128.0);
-    auto first_pixel = [&](V lo) { return hn::Max(zero, hn::Floor(hn::Mul(hn::Add(lo, lo_bias), scale))); };
-    auto last_pixel = [&](V hi, int32_t size) {
-      return hn::Min(hn::Set(d, double(size - 1)), hn::Floor(hn::Mul(hn::Sub(hi, hi_bias), scale)));
-    };
+    const V lo_bias = hn::Set(d, T(127)), hi_bias = hn::Set(d, T(128));
+    auto first_pixel = [&](V lo) { return hn::Max(zero, FloorDiv256(d, hn::Add(lo, lo_bias))); };
+    auto last_pixel = [&](V hi, int32_t size) { return hn::Min(hn::Set(d, T(size - 1)), FloorDiv256(d, hn::Sub(hi, hi_bias))); };
     box[0] = first_pixel(hn::Min(hn::Min(x[0], x[1]), x[2]));
     box[1] = first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2]));
     box[2] = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
     box[3] = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
-    keep = hn::And(keep, hn::And(hn::Le(box[0], box[2]), hn::Le(box[1], box[3])));
+    keep = hn::And(keep, hn::And(AtMost(box[0], box[2]), AtMost(box[1], box[3])));
   }
   // Edge k (vertex k -> k + 1 of the set-up order): its deltas and its fill-rule bias, 0 for
   // top-left edges and -1 otherwise.
@@ -66,16 +106,18 @@ struct LaneEdges {
     *dx = hn::Sub(ox[j], ox[k]);
     *dy = hn::Sub(oy[j], oy[k]);
     const auto top_left = hn::Or(hn::Lt(*dy, zero), hn::And(hn::Eq(*dy, zero), hn::Gt(*dx, zero)));
-    *bias = hn::IfThenZeroElse(top_left, hn::Set(d, -1.0));
+    *bias = hn::IfThenZeroElse(top_left, hn::Set(d, T(-1)));
   }
 };
 
 // Codes of N triangles, vertex k of lane i at (x[k][i], y[k][i]); `clip` lanes are nonzero
 // where some vertex is outside a clip plane (2 where clipping gives nothing). box[] receives
-// the pixel boxes (min_x, min_y, max_x, max_y), meaningful in kept lanes.
+// the pixel boxes (min_x, min_y, max_x, max_y), meaningful in kept lanes. In int32 lanes,
+// each lane Near or going to the clipper (whose codes need no arithmetic).
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
-  const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  using T = hn::TFromD<D>;
+  const V zero = hn::Zero(d), one = hn::Set(d, T(1)), two = hn::Set(d, T(2));
   const LaneEdges<D> edges(d, x, y, p);
   auto keep = edges.keep;
   const V min_x = edges.box[0], min_y = edges.box[1], max_x = edges.box[2], max_y = edges.box[3];
@@ -83,78 +125,22 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
   const V (&ox)[3] = edges.ox;
   const V (&oy)[3] = edges.oy;
 
-  const auto small = hn::And(hn::Le(hn::Sub(max_x, min_x), one), hn::Le(hn::Sub(max_y, min_y), one));
+  const auto small = hn::And(AtMost(hn::Sub(max_x, min_x), one), AtMost(hn::Sub(max_y, min_y), one));
   if (!hn::AllFalse(d, hn::And(keep, small))) {
     // Edge i (vertex i -> i + 1): dx * (cy - y_i) - dy * (cx - x_i) + bias >= 0 inside.
     V dx[3], dy[3], bias[3];
     for (int i = 0; i < 3; ++i) edges.edge(d, i, &dx[i], &dy[i], &bias[i]);
-    const V pixel = hn::Set(d, 256.0), half = hn::Set(d, 128.0);
+    const V half = hn::Set(d, T(128));
     auto covers = hn::Lt(one, zero);  // all false
     for (int row = 0; row < 2; ++row) {
-      const V py = hn::Add(min_y, hn::Set(d, double(row)));
-      const V cy = hn::Add(hn::Mul(py, pixel), half);
+      const V py = hn::Add(min_y, hn::Set(d, T(row)));
+      const V cy = hn::Add(Times256(d, py), half);
       for (int col = 0; col < 2; ++col) {
-        const V px = hn::Add(min_x, hn::Set(d, double(col)));
-        const V cx = hn::Add(hn::Mul(px, pixel), half);
-        auto inside = hn::And(hn::Le(px, max_x), hn::Le(py, max_y));
+        const V px = hn::Add(min_x, hn::Set(d, T(col)));
+        const V cx = hn::Add(Times256(d, px), half);
+        auto inside = hn::And(AtMost(px, max_x), AtMost(py, max_y));
         for (int i = 0; i < 3; ++i) {
           const V e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
-          inside = hn::And(inside, hn::Ge(e, zero));
-        }
-        covers = hn::Or(covers, inside);
-      }
-    }
-    keep = hn::And(keep, hn::Or(hn::Not(small), covers));
-  }
-  const V code = hn::IfThenElseZero(keep, hn::Set(d, double(kCullSetup)));
-  return hn::IfThenElse(hn::Eq(clip, hn::Set(d, 2.0)), zero,
-                        hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, double(kCullClip)), code));
-}
-
-#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
-#define TESSERA_CULL_GATHERS 1
-// CullCodes in 32-bit lanes, twice as many per vector and no conversions, for groups of
-// triangles whose vertices lie within kNear of their first vertex on both axes (or that go to
-// the clipper, whose codes need no arithmetic): then the area (below 2^27 in magnitude), the
-// box and the edge functions at a tiny box's centres (below 2^30) are exact in 32 bits, the
-// same integers as in the double lanes; floor(v / 256) is the arithmetic shift.
-constexpr int32_t kNear = 1 << 13;  // 32 pixels in 16.8
-template <class DI, class VI = hn::Vec<DI>>
-HWY_INLINE VI CullCodes32(DI di, const VI (&x)[3], const VI (&y)[3], VI clip, const CullParams& p, VI (&box)[4]) {
-  const VI zero = hn::Zero(di), one = hn::Set(di, 1), two = hn::Set(di, 2);  // (no integer Le, Ge here)
-  const VI area = hn::Sub(hn::Mul(hn::Sub(x[1], x[0]), hn::Sub(y[2], y[0])), hn::Mul(hn::Sub(x[2], x[0]), hn::Sub(y[1], y[0])));
-  const auto swap = hn::Lt(area, zero);
-  const auto back = p.mirrored ? hn::Lt(area, zero) : hn::Gt(area, zero);
-  auto keep = hn::Ne(area, zero);
-  if (p.cull_back) keep = hn::AndNot(back, keep);
-  const VI ox[3] = {x[0], hn::IfThenElse(swap, x[2], x[1]), hn::IfThenElse(swap, x[1], x[2])};
-  const VI oy[3] = {y[0], hn::IfThenElse(swap, y[2], y[1]), hn::IfThenElse(swap, y[1], y[2])};
-  const VI lo_bias = hn::Set(di, 127), hi_bias = hn::Set(di, 128);
-  box[0] = hn::Max(zero, hn::ShiftRight<8>(hn::Add(hn::Min(hn::Min(x[0], x[1]), x[2]), lo_bias)));
-  box[1] = hn::Max(zero, hn::ShiftRight<8>(hn::Add(hn::Min(hn::Min(y[0], y[1]), y[2]), lo_bias)));
-  box[2] = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<8>(hn::Sub(hn::Max(hn::Max(x[0], x[1]), x[2]), hi_bias)));
-  box[3] = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<8>(hn::Sub(hn::Max(hn::Max(y[0], y[1]), y[2]), hi_bias)));
-  keep = hn::And(keep, hn::Not(hn::Or(hn::Lt(box[2], box[0]), hn::Lt(box[3], box[1]))));
-  const auto small = hn::And(hn::Lt(hn::Sub(box[2], box[0]), two), hn::Lt(hn::Sub(box[3], box[1]), two));
-  if (!hn::AllFalse(di, hn::And(keep, small))) {
-    VI dx[3], dy[3], bias[3];
-    for (int i = 0; i < 3; ++i) {
-      const int j = i == 2 ? 0 : i + 1;
-      dx[i] = hn::Sub(ox[j], ox[i]);
-      dy[i] = hn::Sub(oy[j], oy[i]);
-      const auto top_left = hn::Or(hn::Lt(dy[i], zero), hn::And(hn::Eq(dy[i], zero), hn::Gt(dx[i], zero)));
-      bias[i] = hn::IfThenZeroElse(top_left, hn::Set(di, -1));
-    }
-    auto covers = hn::Lt(one, zero);  // all false
-    for (int row = 0; row < 2; ++row) {
-      const VI py = hn::Add(box[1], hn::Set(di, row));
-      const VI cy = hn::Add(hn::ShiftLeft<8>(py), hi_bias);
-      for (int col = 0; col < 2; ++col) {
-        const VI px = hn::Add(box[0], hn::Set(di, col));
-        const VI cx = hn::Add(hn::ShiftLeft<8>(px), hi_bias);
-        auto inside = hn::Not(hn::Or(hn::Lt(box[2], px), hn::Lt(box[3], py)));
-        for (int i = 0; i < 3; ++i) {
-          const VI e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
           inside = hn::AndNot(hn::Lt(e, zero), inside);
         }
         covers = hn::Or(covers, inside);
@@ -162,11 +148,12 @@ HWY_INLINE VI CullCodes32(DI di, const VI (&x)[3], const VI (&y)[3], VI clip, co
     }
     keep = hn::And(keep, hn::Or(hn::Not(small), covers));
   }
-  const VI code = hn::IfThenElseZero(keep, hn::Set(di, int32_t(kCullSetup)));
-  return hn::IfThenElse(hn::Eq(clip, hn::Set(di, 2)), zero,
-                        hn::IfThenElse(hn::Ne(clip, zero), hn::Set(di, int32_t(kCullClip)), code));
+  const V code = hn::IfThenElseZero(keep, hn::Set(d, T(kCullSetup)));
+  return hn::IfThenElse(hn::Eq(clip, two), zero, hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, T(kCullClip)), code));
 }
 
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+#define TESSERA_CULL_GATHERS 1
 // Triangles [0, count - count % N) in groups of N = 2 * Lanes(d), each group's vertex fields
 // fetched by 32-bit gathers (nine per group, where the scalar transposition below loads and
 // converts them one by one) and culled in two halves of double lanes. Returns how many (it
@@ -210,13 +197,9 @@ HWY_INLINE size_t CullGathered(D d, const uint32_t* indices, size_t count, const
     const VI clip = hn::IfThenElse(hn::Ne(gone, zero), hn::Set(di, 2),
                                    hn::IfThenElseZero(hn::Ne(any, zero), hn::Set(di, 1)));
     // A dense mesh's groups are all near: one vector of 32-bit lanes instead of two of doubles.
-    const VI reach = hn::Set(di, kNear);
-    auto within = [&](const VI (&v)[3]) {
-      return hn::And(hn::Lt(hn::Abs(hn::Sub(v[1], v[0])), reach), hn::Lt(hn::Abs(hn::Sub(v[2], v[0])), reach));
-    };
-    if (hn::AllTrue(di, hn::Or(hn::Ne(clip, zero), hn::And(within(vx), within(vy))))) {
+    if (hn::AllTrue(di, hn::Or(hn::Ne(clip, zero), Near(di, vx, vy)))) {
       VI b[4];
-      const VI code = CullCodes32(di, vx, vy, clip, p, b);
+      const VI code = CullCodes(di, vx, vy, clip, p, b);
       hn::StoreU(hn::DemoteTo(d8, code), d8, codes + done);
       if (boxes) {
         const VI low16 = hn::Set(di, 0xFFFF);

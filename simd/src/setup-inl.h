@@ -82,14 +82,31 @@ struct EdgeBlock {
 };
 
 // setupEdges() (LaneEdges of cull-inl.h) and planeOrigin() of the triangles with 16.8
-// vertices (x[k], y[k]) in lanes, into lanes [i, i + Lanes(d)) of *b. (Lanes setupEdges
-// rejects hold values of no use.)
+// vertices (x[k], y[k]) in lanes, into lanes [i, i + Lanes(d)) of *b. D: double lanes, or
+// int32 lanes whose triangles are Near (the same integers). (Lanes setupEdges rejects hold
+// values of no use.)
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE void EdgeLanes(D d, const V (&x)[3], const V (&y)[3], const CullParams& p, EdgeBlock* b, size_t i) {
+  using T = hn::TFromD<D>;
+  constexpr bool kDoubles = hwy::IsFloat<T>();
   const hn::Rebind<int32_t, D> di;
   const hn::Rebind<float, D> df;
   const LaneEdges<D> edges(d, x, y, p);
-  auto int32s = [&](V v, int32_t* out) { hn::Store(hn::DemoteTo(di, v), di, out + i); };
+  auto int32s = [&](V v, int32_t* out) {
+    if constexpr (kDoubles) {
+      hn::Store(hn::DemoteTo(di, v), di, out + i);
+    } else {
+      hn::Store(v, di, out + i);
+    }
+  };
+  // planeOrigin(): each int32 (or int64 area) to float is the exact value's one rounding.
+  auto to_float = [&](V v) {
+    if constexpr (kDoubles) {
+      return hn::DemoteTo(df, v);
+    } else {
+      return hn::ConvertTo(df, v);
+    }
+  };
   for (int k = 0; k < 3; ++k) {
     V dx, dy, bias;
     edges.edge(d, k, &dx, &dy, &bias);
@@ -98,34 +115,40 @@ HWY_INLINE void EdgeLanes(D d, const V (&x)[3], const V (&y)[3], const CullParam
     int32s(bias, b->bias[k]);
   }
   for (int k = 0; k < 4; ++k) int32s(edges.box[k], b->box[k]);
-  const V flags = hn::Add(hn::IfThenElseZero(edges.keep, hn::Set(d, double(EdgeBlock::kKept))),
-                          hn::Add(hn::IfThenElseZero(edges.swap, hn::Set(d, double(EdgeBlock::kSwapped))),
-                                  hn::IfThenElseZero(edges.back, hn::Set(d, double(EdgeBlock::kBack)))));
+  const V flags = hn::Add(hn::IfThenElseZero(edges.keep, hn::Set(d, T(EdgeBlock::kKept))),
+                          hn::Add(hn::IfThenElseZero(edges.swap, hn::Set(d, T(EdgeBlock::kSwapped))),
+                                  hn::IfThenElseZero(edges.back, hn::Set(d, T(EdgeBlock::kBack)))));
   int32s(flags, b->flags);
   const V abs_area = hn::Abs(edges.area);
-  hn::Store(abs_area, d, b->area + i);
-  // planeOrigin(): each int32 (or int64 area) to float is the double's one rounding to float.
+  if constexpr (kDoubles) {
+    hn::Store(abs_area, d, b->area + i);
+  } else {  // (below 2^27)
+#if HWY_TARGET != HWY_SCALAR  // (which has no half vectors, and no int32 lanes here)
+    const hn::Half<D> dh;
+    const hn::Rebind<double, decltype(dh)> dd;
+    hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, abs_area)), dd, b->area + i);
+    hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, abs_area)), dd, b->area + i + hn::Lanes(dh));
+#endif
+  }
   const auto fscale = hn::Set(df, 1.0f / 256.0f);
-  auto scaled = [&](V v) { return hn::Mul(hn::DemoteTo(df, v), fscale); };
+  auto scaled = [&](V v) { return hn::Mul(to_float(v), fscale); };
   hn::Store(scaled(edges.ox[0]), df, b->origin[0] + i);
   hn::Store(scaled(edges.oy[0]), df, b->origin[1] + i);
   hn::Store(scaled(hn::Sub(edges.ox[1], edges.ox[0])), df, b->delta[0] + i);
   hn::Store(scaled(hn::Sub(edges.oy[1], edges.oy[0])), df, b->delta[1] + i);
   hn::Store(scaled(hn::Sub(edges.ox[2], edges.ox[0])), df, b->delta[2] + i);
   hn::Store(scaled(hn::Sub(edges.oy[2], edges.oy[0])), df, b->delta[3] + i);
-  hn::Store(hn::Div(hn::Set(df, 65536.0f), hn::DemoteTo(df, abs_area)), df, b->delta[4] + i);
+  hn::Store(hn::Div(hn::Set(df, 65536.0f), to_float(abs_area)), df, b->delta[4] + i);
 }
 
-// The vertices of tris[0 .. m) (m <= kSetupBlock) as doubles, x[k][i] and y[k][i] for
-// vertex k of triangle i, lanes from m on zero (degenerate: rejected).
+// The vertices of tris[0 .. m) (m <= kSetupBlock), x[k][i] and y[k][i] for vertex k of
+// triangle i, lanes from m on zero (degenerate: rejected).
 HWY_INLINE void FetchVertices(const SetupRecords& s, const TriangleVertices* tris, size_t m,
-                              double (&x)[3][kSetupBlock], double (&y)[3][kSetupBlock]) {
+                              int32_t (&x)[3][kSetupBlock], int32_t (&y)[3][kSetupBlock]) {
   size_t i = 0;
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
   // Whole vectors of triangles by gathers, where the word offsets fit their 32-bit indices.
   const hn::ScalableTag<int32_t> di;
-  const hn::Half<decltype(di)> dh;
-  const hn::Rebind<double, decltype(dh)> dd;
   const size_t n = hn::Lanes(di);
   using VI = hn::Vec<decltype(di)>;
   static_assert(sizeof(TriangleVertices) == 16, "four words per triangle");
@@ -145,11 +168,8 @@ HWY_INLINE void FetchVertices(const SetupRecords& s, const TriangleVertices* tri
       if (!hn::AllFalse(du, far)) break;
       for (int k = 0; k < 3; ++k) {
         const VI at = hn::Mul(v[k], stride);
-        const VI vx = hn::GatherIndex(di, words, at), vy = hn::GatherIndex(di, words + 1, at);
-        hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, vx)), dd, x[k] + i);
-        hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, vx)), dd, x[k] + i + n / 2);
-        hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, vy)), dd, y[k] + i);
-        hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, vy)), dd, y[k] + i + n / 2);
+        hn::Store(hn::GatherIndex(di, words, at), di, x[k] + i);
+        hn::Store(hn::GatherIndex(di, words + 1, at), di, y[k] + i);
       }
     }
   }
@@ -157,14 +177,11 @@ HWY_INLINE void FetchVertices(const SetupRecords& s, const TriangleVertices* tri
   for (; i < m; ++i)
     for (int k = 0; k < 3; ++k) {
       const float* r = s.records + size_t(tris[i].vertex[k] - s.first) * s.stride;
-      int32_t vx, vy;
-      std::memcpy(&vx, r, 4);
-      std::memcpy(&vy, r + 1, 4);
-      x[k][i] = double(vx);
-      y[k][i] = double(vy);
+      std::memcpy(&x[k][i], r, 4);
+      std::memcpy(&y[k][i], r + 1, 4);
     }
   for (; i < kSetupBlock; ++i)
-    for (int k = 0; k < 3; ++k) x[k][i] = y[k][i] = 0.0;
+    for (int k = 0; k < 3; ++k) x[k][i] = y[k][i] = 0;
 }
 
 // The planes pass: each kept triangle of a block written to out[], in order, with planes of
@@ -206,17 +223,31 @@ template <class DP>
 HWY_INLINE size_t SetupTrianglesWith(DP dp, const SetupRecords& s, const TriangleVertices* tris, size_t n,
                                      const CullParams& p, TriangleSetup* out, uint8_t* kept) {
   const hn::ScalableTag<double> d;
-  static_assert(kSetupBlock % HWY_LANES(double) == 0, "whole vectors per block");
-  HWY_ALIGN double x[3][kSetupBlock], y[3][kSetupBlock];
+  const hn::ScalableTag<int32_t> di;
+  const hn::Rebind<int32_t, decltype(d)> dw;  // as many int32 lanes as d has
+  static_assert(kSetupBlock % HWY_LANES(int32_t) == 0, "whole vectors per block");
+  HWY_ALIGN int32_t x[3][kSetupBlock], y[3][kSetupBlock];
   EdgeBlock b;
   size_t made = 0;
   for (size_t base = 0; base < n; base += kSetupBlock) {
     const size_t m = n - base < kSetupBlock ? n - base : kSetupBlock;
     FetchVertices(s, tris + base, m, x, y);
-    for (size_t i = 0; i < m; i += hn::Lanes(d)) {
-      const hn::Vec<decltype(d)> vx[3] = {hn::Load(d, x[0] + i), hn::Load(d, x[1] + i), hn::Load(d, x[2] + i)};
-      const hn::Vec<decltype(d)> vy[3] = {hn::Load(d, y[0] + i), hn::Load(d, y[1] + i), hn::Load(d, y[2] + i)};
-      EdgeLanes(d, vx, vy, p, &b, i);
+    for (size_t i = 0; i < m; i += hn::Lanes(di)) {
+#if HWY_TARGET != HWY_SCALAR
+      // A dense mesh's triangles are near: twice the lanes per vector in 32 bits.
+      const hn::Vec<decltype(di)> ix[3] = {hn::Load(di, x[0] + i), hn::Load(di, x[1] + i), hn::Load(di, x[2] + i)};
+      const hn::Vec<decltype(di)> iy[3] = {hn::Load(di, y[0] + i), hn::Load(di, y[1] + i), hn::Load(di, y[2] + i)};
+      if (hn::AllTrue(di, Near(di, ix, iy))) {
+        EdgeLanes(di, ix, iy, p, &b, i);
+        continue;
+      }
+#endif
+      for (size_t h = i; h < i + hn::Lanes(di); h += hn::Lanes(d)) {
+        auto wide = [&](const int32_t* v) { return hn::PromoteTo(d, hn::Load(dw, v + h)); };
+        const hn::Vec<decltype(d)> vx[3] = {wide(x[0]), wide(x[1]), wide(x[2])};
+        const hn::Vec<decltype(d)> vy[3] = {wide(y[0]), wide(y[1]), wide(y[2])};
+        EdgeLanes(d, vx, vy, p, &b, h);
+      }
     }
     made += WriteBlock(dp, b, s, tris + base, m, out + made, kept + base);
   }
