@@ -35,10 +35,11 @@
 //   Kernel/cull/<set>/<TARGET|twin>       cull_triangles over 32k triangles of a jittered grid:
 //                                         mesh1.5 (1.5-pixel cells: half cover no pixel
 //                                         centre), mesh4 (4-pixel cells); twin: cullTriangle()
-//   Kernel/setup/triangles/<TARGET|twin>  setup_triangles of the vertex set's grid triangles
+//   Kernel/setup/<set>/<TARGET|twin>      setup_triangles of the vertex set's grid triangles
 //                                         from their set-up records (Phong, uv0: ten planes
 //                                         each), in runs of 32; twin: setupTriangles(); items:
-//                                         triangles
+//                                         triangles; sets: triangles (cells of about 20x40
+//                                         pixels), dense (the grid a third the size)
 //
 //   Kernel/store/<mode>/<TARGET|twin>     store_row: a 1920x1080 RGBA8 frame written tile by
 //                                         tile (64x64, as the resolve does) from one tile's
@@ -437,12 +438,15 @@ void vertexRecordsBenchmark(benchmark::State& state, const Kernels* kernels) {
 
 // Set-up: the triangles of the vertex set's grid (rows of 64 vertices, two triangles per
 // cell) from the set-up records the fast path reads with Phong shading and uv0 (8 varyings:
-// ten planes per triangle), in runs of 32 as the fast path's regions hand them over. Items:
-// triangles.
-void setupTrianglesBenchmark(benchmark::State& state, const Kernels* kernels) {
+// ten planes per triangle), in runs of 32 as the fast path's regions hand them over, the
+// grid shrunk by `shrink` (1: cells of about 20 x 40 pixels; 1/3: a dense mesh's, which the
+// set-up takes in 32-bit lanes). Items: triangles.
+void setupTrianglesBenchmark(benchmark::State& state, float shrink, const Kernels* kernels) {
   namespace pl = tessera::pipeline;
   const std::unique_ptr<VertexSet> s = vertexSet(true);
   s->draw.texture = 0;
+  s->draw.world = glm::scale(s->draw.world, glm::vec3(shrink));
+  s->draw.normal_matrix = glm::transpose(glm::inverse(glm::mat3(s->draw.world)));
   const pl::VaryingList list = pl::varyingList(pl::varyingMask(s->frame, s->draw));
   const size_t n = s->prim.positions.size(), words = simd::kSetupHead + list.count;
   std::vector<float> records(n * words + simd::kSetupPlanesOverread);
@@ -544,7 +548,11 @@ void registerFamily(const std::string& family, const std::string& variant, const
     registerFamily("vertex", attributes ? "phong" : "bare",
                    [attributes](benchmark::State& s, const Kernels* k) { vertexBenchmark(s, attributes, k); });
   registerFamily("vertex", "records", vertexRecordsBenchmark);
-  registerFamily("setup", "triangles", setupTrianglesBenchmark);
+  const std::pair<const char*, float> setup[] = {{"triangles", 1.0f}, {"dense", 1.0f / 3.0f}};
+  for (const auto& c : setup) {
+    const float shrink = c.second;
+    registerFamily("setup", c.first, [shrink](benchmark::State& s, const Kernels* k) { setupTrianglesBenchmark(s, shrink, k); });
+  }
   for (const bool stream : {true, false})
     registerFamily("store", stream ? "stream" : "plain",
                    [stream](benchmark::State& s, const Kernels* k) { storeBenchmark(s, stream, k); });

@@ -26,9 +26,9 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The few steps that differ between double lanes and 32-bit lanes; the rest of LaneEdges and
-// CullCodes is the same code for both. (Highway has no integer Le / Ge: Not of Lt, which for
-// the finite doubles here is Le.)
+// The two steps that differ between double lanes and 32-bit lanes; the rest of LaneEdges and
+// CullCodes is the same code for both, written with Lt only (Highway has no integer Le / Ge,
+// and a Not would cost an instruction).
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V FloorDiv256(D d, V v) {  // floor(v / 256), exact in both
   if constexpr (hwy::IsFloat<hn::TFromD<D>>()) {
@@ -47,11 +47,6 @@ HWY_INLINE V Times256(D d, V v) {
     return hn::ShiftLeft<8>(v);
   }
 }
-template <class V>
-HWY_INLINE auto AtMost(V a, V b) {  // a <= b
-  return hn::Not(hn::Lt(b, a));
-}
-
 // Vectors of 32-bit lanes can take triangles whose vertices lie within kNear of their first
 // vertex on both axes: then the area (below 2^27 in magnitude), the box and the edge
 // functions at the centres of a tiny box (below 2^30) are exact in 32 bits, the same integers
@@ -96,7 +91,7 @@ struct LaneEdges {
     box[1] = first_pixel(hn::Min(hn::Min(y[0], y[1]), y[2]));
     box[2] = last_pixel(hn::Max(hn::Max(x[0], x[1]), x[2]), p.width);
     box[3] = last_pixel(hn::Max(hn::Max(y[0], y[1]), y[2]), p.height);
-    keep = hn::And(keep, hn::And(AtMost(box[0], box[2]), AtMost(box[1], box[3])));
+    keep = hn::AndNot(hn::Or(hn::Lt(box[2], box[0]), hn::Lt(box[3], box[1])), keep);
   }
   // Edge k (vertex k -> k + 1 of the set-up order): its deltas and its fill-rule bias, 0 for
   // top-left edges and -1 otherwise.
@@ -117,7 +112,7 @@ struct LaneEdges {
 template <class D, class V = hn::Vec<D>>
 HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const CullParams& p, V (&box)[4]) {
   using T = hn::TFromD<D>;
-  const V zero = hn::Zero(d), one = hn::Set(d, T(1)), two = hn::Set(d, T(2));
+  const V zero = hn::Zero(d), two = hn::Set(d, T(2));
   const LaneEdges<D> edges(d, x, y, p);
   auto keep = edges.keep;
   const V min_x = edges.box[0], min_y = edges.box[1], max_x = edges.box[2], max_y = edges.box[3];
@@ -125,28 +120,24 @@ HWY_INLINE V CullCodes(D d, const V (&x)[3], const V (&y)[3], V clip, const Cull
   const V (&ox)[3] = edges.ox;
   const V (&oy)[3] = edges.oy;
 
-  const auto small = hn::And(AtMost(hn::Sub(max_x, min_x), one), AtMost(hn::Sub(max_y, min_y), one));
+  const auto small = hn::And(hn::Lt(hn::Sub(max_x, min_x), two), hn::Lt(hn::Sub(max_y, min_y), two));
   if (!hn::AllFalse(d, hn::And(keep, small))) {
     // Edge i (vertex i -> i + 1): dx * (cy - y_i) - dy * (cx - x_i) + bias >= 0 inside.
     V dx[3], dy[3], bias[3];
     for (int i = 0; i < 3; ++i) edges.edge(d, i, &dx[i], &dy[i], &bias[i]);
     const V half = hn::Set(d, T(128));
-    auto covers = hn::Lt(one, zero);  // all false
-    for (int row = 0; row < 2; ++row) {
-      const V py = hn::Add(min_y, hn::Set(d, T(row)));
-      const V cy = hn::Add(Times256(d, py), half);
-      for (int col = 0; col < 2; ++col) {
-        const V px = hn::Add(min_x, hn::Set(d, T(col)));
-        const V cx = hn::Add(Times256(d, px), half);
-        auto inside = hn::And(AtMost(px, max_x), AtMost(py, max_y));
-        for (int i = 0; i < 3; ++i) {
-          const V e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
-          inside = hn::AndNot(hn::Lt(e, zero), inside);
-        }
-        covers = hn::Or(covers, inside);
+    auto outside = [&](int row, int col) {  // pixel (min_x + col, min_y + row) is not covered
+      const V py = hn::Add(min_y, hn::Set(d, T(row))), px = hn::Add(min_x, hn::Set(d, T(col)));
+      const V cy = hn::Add(Times256(d, py), half), cx = hn::Add(Times256(d, px), half);
+      auto out = hn::Or(hn::Lt(max_x, px), hn::Lt(max_y, py));
+      for (int i = 0; i < 3; ++i) {
+        const V e = hn::Add(hn::Sub(hn::Mul(dx[i], hn::Sub(cy, oy[i])), hn::Mul(dy[i], hn::Sub(cx, ox[i]))), bias[i]);
+        out = hn::Or(out, hn::Lt(e, zero));
       }
-    }
-    keep = hn::And(keep, hn::Or(hn::Not(small), covers));
+      return out;
+    };
+    const auto uncovered = hn::And(hn::And(outside(0, 0), outside(0, 1)), hn::And(outside(1, 0), outside(1, 1)));
+    keep = hn::AndNot(hn::And(small, uncovered), keep);
   }
   const V code = hn::IfThenElseZero(keep, hn::Set(d, T(kCullSetup)));
   return hn::IfThenElse(hn::Eq(clip, two), zero, hn::IfThenElse(hn::Ne(clip, zero), hn::Set(d, T(kCullClip)), code));

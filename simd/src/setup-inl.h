@@ -224,8 +224,8 @@ HWY_INLINE size_t SetupTrianglesWith(DP dp, const SetupRecords& s, const Triangl
                                      const CullParams& p, TriangleSetup* out, uint8_t* kept) {
   const hn::ScalableTag<double> d;
   const hn::ScalableTag<int32_t> di;
-  const hn::Rebind<int32_t, decltype(d)> dw;  // as many int32 lanes as d has
   static_assert(kSetupBlock % HWY_LANES(int32_t) == 0, "whole vectors per block");
+  static_assert(HWY_TARGET == HWY_SCALAR || HWY_LANES(int32_t) == 2 * HWY_LANES(double), "halves of doubles");
   HWY_ALIGN int32_t x[3][kSetupBlock], y[3][kSetupBlock];
   EdgeBlock b;
   size_t made = 0;
@@ -233,21 +233,28 @@ HWY_INLINE size_t SetupTrianglesWith(DP dp, const SetupRecords& s, const Triangl
     const size_t m = n - base < kSetupBlock ? n - base : kSetupBlock;
     FetchVertices(s, tris + base, m, x, y);
     for (size_t i = 0; i < m; i += hn::Lanes(di)) {
-#if HWY_TARGET != HWY_SCALAR
-      // A dense mesh's triangles are near: twice the lanes per vector in 32 bits.
-      const hn::Vec<decltype(di)> ix[3] = {hn::Load(di, x[0] + i), hn::Load(di, x[1] + i), hn::Load(di, x[2] + i)};
-      const hn::Vec<decltype(di)> iy[3] = {hn::Load(di, y[0] + i), hn::Load(di, y[1] + i), hn::Load(di, y[2] + i)};
+      using VI = hn::Vec<decltype(di)>;
+      const VI ix[3] = {hn::Load(di, x[0] + i), hn::Load(di, x[1] + i), hn::Load(di, x[2] + i)};
+      const VI iy[3] = {hn::Load(di, y[0] + i), hn::Load(di, y[1] + i), hn::Load(di, y[2] + i)};
+#if HWY_TARGET == HWY_SCALAR
+      EdgeLanes(d, {hn::PromoteTo(d, ix[0]), hn::PromoteTo(d, ix[1]), hn::PromoteTo(d, ix[2])},
+                {hn::PromoteTo(d, iy[0]), hn::PromoteTo(d, iy[1]), hn::PromoteTo(d, iy[2])}, p, &b, i);
+#else
+      // A dense mesh's triangles are near: twice the lanes per vector in 32 bits. Otherwise
+      // two vectors of doubles, from the registers (a half-vector reload of the block would
+      // wait for its store).
       if (hn::AllTrue(di, Near(di, ix, iy))) {
         EdgeLanes(di, ix, iy, p, &b, i);
         continue;
       }
-#endif
-      for (size_t h = i; h < i + hn::Lanes(di); h += hn::Lanes(d)) {
-        auto wide = [&](const int32_t* v) { return hn::PromoteTo(d, hn::Load(dw, v + h)); };
-        const hn::Vec<decltype(d)> vx[3] = {wide(x[0]), wide(x[1]), wide(x[2])};
-        const hn::Vec<decltype(d)> vy[3] = {wide(y[0]), wide(y[1]), wide(y[2])};
-        EdgeLanes(d, vx, vy, p, &b, h);
+      const hn::Half<decltype(di)> dh;
+      for (int h = 0; h < 2; ++h) {
+        auto wide = [&](VI v) { return hn::PromoteTo(d, h ? hn::UpperHalf(dh, v) : hn::LowerHalf(dh, v)); };
+        const hn::Vec<decltype(d)> vx[3] = {wide(ix[0]), wide(ix[1]), wide(ix[2])};
+        const hn::Vec<decltype(d)> vy[3] = {wide(iy[0]), wide(iy[1]), wide(iy[2])};
+        EdgeLanes(d, vx, vy, p, &b, i + h * hn::Lanes(dh));
       }
+#endif
     }
     made += WriteBlock(dp, b, s, tris + base, m, out + made, kept + base);
   }
