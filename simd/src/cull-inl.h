@@ -61,6 +61,16 @@ HWY_INLINE hn::Mask<DI> Near(DI di, const VI (&x)[3], const VI (&y)[3]) {
   return hn::And(within(x), within(y));
 }
 
+#if HWY_TARGET != HWY_SCALAR  // (no half vectors of one lane)
+// Half h (0: the lower) of a vector of int32 lanes as doubles, d having half its lanes: the
+// double lanes' inputs where a vector of int32 lanes is not Near.
+template <class D, class VI>
+HWY_INLINE hn::Vec<D> PromoteHalf(D d, VI v, int h) {
+  const hn::Half<hn::DFromV<VI>> dh;
+  return hn::PromoteTo(d, h ? hn::UpperHalf(dh, v) : hn::LowerHalf(dh, v));
+}
+#endif
+
 // setupEdges() of N triangles in lanes, vertex k of lane i at (x[k][i], y[k][i]): the
 // orientation, the culls, the vertices in set-up order and the pixel box, as the cull and
 // the set-up kernel (setup-inl.h) both need them. `keep`: what setupEdges accepts. D: double
@@ -201,11 +211,10 @@ HWY_INLINE size_t CullGathered(D d, const uint32_t* indices, size_t count, const
     }
     hn::Vec<decltype(dh)> code32[2];
     for (int h = 0; h < 2; ++h) {
-      auto half = [&](VI w) { return hn::PromoteTo(d, h ? hn::UpperHalf(dh, w) : hn::LowerHalf(dh, w)); };
-      const V hx[3] = {half(vx[0]), half(vx[1]), half(vx[2])};
-      const V hy[3] = {half(vy[0]), half(vy[1]), half(vy[2])};
+      const V hx[3] = {PromoteHalf(d, vx[0], h), PromoteHalf(d, vx[1], h), PromoteHalf(d, vx[2], h)};
+      const V hy[3] = {PromoteHalf(d, vy[0], h), PromoteHalf(d, vy[1], h), PromoteHalf(d, vy[2], h)};
       V b[4];
-      code32[h] = hn::DemoteTo(dh, CullCodes(d, hx, hy, half(clip), p, b));
+      code32[h] = hn::DemoteTo(dh, CullCodes(d, hx, hy, PromoteHalf(d, clip, h), p, b));
       if (!boxes) continue;
       // (min_x, min_y, max_x, max_y) as 16-bit fields of one 64-bit lane: kept lanes hold
       // pixel indices in the frame, the others integers below 2^24 in magnitude.

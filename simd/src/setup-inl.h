@@ -247,12 +247,10 @@ HWY_INLINE size_t SetupTrianglesWith(DP dp, const SetupRecords& s, const Triangl
         EdgeLanes(di, ix, iy, p, &b, i);
         continue;
       }
-      const hn::Half<decltype(di)> dh;
       for (int h = 0; h < 2; ++h) {
-        auto wide = [&](VI v) { return hn::PromoteTo(d, h ? hn::UpperHalf(dh, v) : hn::LowerHalf(dh, v)); };
-        const hn::Vec<decltype(d)> vx[3] = {wide(ix[0]), wide(ix[1]), wide(ix[2])};
-        const hn::Vec<decltype(d)> vy[3] = {wide(iy[0]), wide(iy[1]), wide(iy[2])};
-        EdgeLanes(d, vx, vy, p, &b, i + h * hn::Lanes(dh));
+        const hn::Vec<decltype(d)> vx[3] = {PromoteHalf(d, ix[0], h), PromoteHalf(d, ix[1], h), PromoteHalf(d, ix[2], h)};
+        const hn::Vec<decltype(d)> vy[3] = {PromoteHalf(d, iy[0], h), PromoteHalf(d, iy[1], h), PromoteHalf(d, iy[2], h)};
+        EdgeLanes(d, vx, vy, p, &b, i + h * hn::Lanes(d));
       }
 #endif
     }
