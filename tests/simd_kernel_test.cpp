@@ -668,7 +668,7 @@ struct Tile {
 // A triangle of one of the shapes the coverage test needs, overlapping (mostly) the tile.
 simd::TriangleSetup coverageTriangle(Gen& g, const Tile& tile, int frame_w, int frame_h, int* kind_out) {
   for (;;) {
-    const int kind = int(g.below(6));
+    const int kind = int(g.below(7));
     int32_t x[3], y[3];
     const int32_t cx = tile.x0 * 256 + g.range(-tile.width * 64, tile.width * 320);
     const int32_t cy = tile.y0 * 256 + g.range(-tile.height * 64, tile.height * 320);
@@ -699,6 +699,17 @@ simd::TriangleSetup coverageTriangle(Gen& g, const Tile& tile, int frame_w, int 
         x[0] = cx, y[0] = cy;
         for (int i = 1; i < 3; ++i) x[i] = g.range(-8388608, 12582912), y[i] = g.range(-8388608, 12582912);
         break;
+      case 5: {  // narrow and long, either way: up to 32 pixels across (the block walk) and
+                 // 64 to 4096 along, so that 32-bit edges are exact near the box only
+        const int32_t across = g.range(1, 32 * 256), along = g.range(64 * 256, 4096 * 256);
+        const int32_t a[3] = {0, across, g.range(0, across)}, b[3] = {0, g.range(-512, 512), along};
+        const bool tall = g.chance(0.5f);
+        for (int i = 0; i < 3; ++i) {
+          const int32_t side = g.chance(0.5f) ? b[i] : -b[i] / 2;
+          x[i] = cx + (tall ? a[i] : side), y[i] = cy + (tall ? side : a[i]);
+        }
+        break;
+      }
       default:  // long thin slivers crossing the tile
         x[0] = cx + g.range(-tile.width * 4096, -tile.width * 256), y[0] = cy + g.range(-2048, 2048);
         x[1] = cx + g.range(tile.width * 256, tile.width * 4096), y[1] = y[0] + g.range(-1024, 1024);
@@ -739,7 +750,7 @@ TEST_P(Kernels, CoverageMatchesScalar) {
   ASSERT_NE(kernels, nullptr);
   Gen g(56789);
   const int frame_w = 700, frame_h = 530;  // not multiples of the tile sizes: partial tiles
-  int kinds[6] = {};
+  int kinds[7] = {};
   for (int config = 0; config < 150; ++config) {
     const int32_t size = int32_t(8) << g.below(6);  // 8 .. 256
     Tile want;
@@ -778,7 +789,7 @@ TEST_P(Kernels, CoverageMatchesScalar) {
     }
     ASSERT_TRUE(want.counts == got.counts) << "coverage counts written outside the tile";
   }
-  for (int kind = 0; kind < 6; ++kind) EXPECT_GT(kinds[kind], 0) << "triangle kind " << kind << " never generated";
+  for (int kind = 0; kind < 7; ++kind) EXPECT_GT(kinds[kind], 0) << "triangle kind " << kind << " never generated";
 }
 
 // Many triangles sharing edges (a fan of slivers and a grid of cells split both ways): every

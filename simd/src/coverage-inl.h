@@ -213,21 +213,45 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
   using VU = hn::Vec<decltype(du)>;
   using MF = hn::Mask<D>;
   const int32_t w = int32_t(hn::Lanes(d) / R);
-  const EdgeWalk<D> edges(d, t);
-  // Linear functions take their extremes over the box at its corners: all four corners of
-  // every edge inside +-2^30, every pixel centre of the box is, and 32 bits are exact.
-  const int64_t limit = int64_t(1) << 30;
-  const int64_t cx = int64_t(x_lo) * 256 + 128, cy = int64_t(y_lo) * 256 + 128;
-  uint64_t range = 0;
-  int64_t corner[3];
+  // The edge functions at the box's first pixel centre, in 32 bits where that is proven
+  // exact for every pixel centre of the box (unsigned arithmetic: wraps, no overflow).
+  uint32_t corner[3], step_x[3], step_y[3];
+  const uint32_t cx = uint32_t(x_lo) * 256 + 128, cy = uint32_t(y_lo) * 256 + 128;
   for (int e = 0; e < 3; ++e) {
-    corner[e] = edgeValue(t, e, cx, cy);
-    const int64_t right = corner[e] - edges.step_x[e] * (x_hi - x_lo);
-    const int64_t down = edges.step_y[e] * (y_hi - y_lo);
-    range |= uint64_t(corner[e] + limit) | uint64_t(right + limit) | uint64_t(corner[e] + down + limit) |
-             uint64_t(right + down + limit);
+    const int j = e == 2 ? 0 : e + 1;
+    step_x[e] = (uint32_t(t.y[j]) - uint32_t(t.y[e])) * 256;
+    step_y[e] = (uint32_t(t.x[j]) - uint32_t(t.x[e])) * 256;
   }
-  if (range >= uint64_t(2 * limit)) return false;
+  auto extent = [](const int32_t (&v)[3]) {
+    const int32_t lo = v[0] < v[1] ? (v[0] < v[2] ? v[0] : v[2]) : (v[1] < v[2] ? v[1] : v[2]);
+    const int32_t hi = v[0] > v[1] ? (v[0] > v[2] ? v[0] : v[2]) : (v[1] > v[2] ? v[1] : v[2]);
+    return uint32_t(hi) - uint32_t(lo);  // the true difference: it lies in [0, 2^32)
+  };
+  if ((extent(t.x) | extent(t.y)) < (1u << 14)) {
+    // Vertices within 64 pixels of each other each way (nearly every triangle that comes
+    // here): the box's pixel centres lie within their extent, so every factor of an edge
+    // function there is below 2^14 in magnitude and every value below 2^29 + 1.
+    for (int e = 0; e < 3; ++e) {
+      const int j = e == 2 ? 0 : e + 1;
+      const uint32_t dx = uint32_t(t.x[j]) - uint32_t(t.x[e]), dy = uint32_t(t.y[j]) - uint32_t(t.y[e]);
+      corner[e] = dx * (cy - uint32_t(t.y[e])) - dy * (cx - uint32_t(t.x[e])) + uint32_t(t.edge_bias[e]);
+    }
+  } else {
+    // Linear functions take their extremes over the box at its corners: all four corners of
+    // every edge inside +-2^30, every pixel centre of the box is, and 32 bits are exact.
+    const EdgeWalk<D> edges(d, t);
+    const int64_t limit = int64_t(1) << 30;
+    uint64_t range = 0;
+    for (int e = 0; e < 3; ++e) {
+      const int64_t c = edgeValue(t, e, int64_t(cx), int64_t(cy));
+      const int64_t right = c - edges.step_x[e] * (x_hi - x_lo);
+      const int64_t down = edges.step_y[e] * (y_hi - y_lo);
+      range |= uint64_t(c + limit) | uint64_t(right + limit) | uint64_t(c + down + limit) |
+               uint64_t(right + down + limit);
+      corner[e] = uint32_t(c);
+    }
+    if (range >= uint64_t(2 * limit)) return false;
+  }
 
   const UniformTri<D> tri(t);
   const auto lane = LaneIota(di, 0);
@@ -235,29 +259,35 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
   while ((1 << log2_w) < w) ++log2_w;  // w is a power of two
   const auto col = hn::And(lane, hn::Set(di, w - 1));
   const auto lane_row = hn::ShiftRightSame(lane, log2_w);
-  VU lane_edge[3];  // col * step_x - row * step_y per lane, wrapped to 32 bits
-  for (int e = 0; e < 3; ++e)
-    lane_edge[e] = hn::Sub(hn::Mul(hn::BitCast(du, col), hn::Set(du, uint32_t(edges.step_x[e]))),
-                           hn::Mul(hn::BitCast(du, lane_row), hn::Set(du, uint32_t(edges.step_y[e]))));
+  // Each edge function per lane at the first block of the current row of blocks, and its
+  // steps to the next block right and down, in vectors: kept in scalars, the nine of them
+  // and the loop's own made GCC spill them in the prologue of every call.
+  VU row_edge[3], right[3], down[3];
+  for (int e = 0; e < 3; ++e) {
+    const VU lane_edge = hn::Sub(hn::Mul(hn::BitCast(du, col), hn::Set(du, step_x[e])),
+                                 hn::Mul(hn::BitCast(du, lane_row), hn::Set(du, step_y[e])));
+    row_edge[e] = hn::Sub(hn::Set(du, corner[e]), lane_edge);
+    right[e] = hn::Set(du, step_x[e] * uint32_t(w));
+    down[e] = hn::Set(du, step_y[e] * uint32_t(R));
+  }
   // float(px) + 0.5, float(py) + 0.5 per lane: exact, as in the row walk.
   const VF col_centres = hn::Add(hn::ConvertTo(d, col), hn::Set(d, 0.5f));
   const VF row_centres = hn::Add(hn::ConvertTo(d, lane_row), hn::Set(d, 0.5f));
   const VF origin_x = tri.at(d, kOffOriginX), origin_y = tri.at(d, kOffOriginY);
-  uint32_t row_start[3] = {uint32_t(corner[0]), uint32_t(corner[1]), uint32_t(corner[2])};
   uint64_t shaded = 0;
   for (int32_t by = y_lo; by <= y_hi; by += int32_t(R)) {
     const int32_t rows = y_hi - by + 1 < int32_t(R) ? y_hi - by + 1 : int32_t(R);
     const auto rows_in = hn::Lt(lane_row, hn::Set(di, rows));
     const VF dy = hn::Sub(hn::Add(hn::Set(d, float(by)), row_centres), origin_y);
-    uint32_t first[3] = {row_start[0], row_start[1], row_start[2]};
-    for (int e = 0; e < 3; ++e) row_start[e] += uint32_t(edges.step_y[e]) * uint32_t(R);
+    VU edge[3] = {row_edge[0], row_edge[1], row_edge[2]};
+    for (int e = 0; e < 3; ++e) row_edge[e] = hn::Add(row_edge[e], down[e]);
     for (int32_t bx = x_lo; bx <= x_hi; bx += w) {
-      MF covered = hn::RebindMask(d, hn::And(rows_in, hn::Lt(col, hn::Set(di, x_hi - bx + 1))));
-      for (int e = 0; e < 3; ++e) {
-        const auto ev = hn::Sub(hn::Set(du, first[e]), lane_edge[e]);
-        covered = hn::And(covered, hn::RebindMask(d, hn::Not(hn::Lt(hn::BitCast(di, ev), hn::Zero(di)))));
-        first[e] -= uint32_t(edges.step_x[e]) * uint32_t(w);
-      }
+      // Inside all three edges: no sign bit in any of them, so none in their OR.
+      const VU any_sign = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
+      const MF covered = hn::RebindMask(
+          d, hn::AndNot(hn::Lt(hn::BitCast(di, any_sign), hn::Zero(di)),
+                        hn::And(rows_in, hn::Lt(col, hn::Set(di, x_hi - bx + 1)))));
+      for (int e = 0; e < 3; ++e) edge[e] = hn::Sub(edge[e], right[e]);
       if (tile.coverage_count) {
         HWY_ALIGN int32_t lanes[kMaxLanes];
         hn::Store(hn::VecFromMask(di, hn::RebindMask(di, covered)), di, lanes);
