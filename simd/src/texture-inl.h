@@ -95,19 +95,26 @@ HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) 
                                    hn::Set(d, 256.0f)));
 }
 
-// texelIndex() per lane (below 2^31: levels are at most 32768 texels a side).
+// texelIndex() per lane (below 2^31: levels are at most 32768 texels a side) is the sum of a
+// column's part and a row's part: ((y >> 2) * blocks_per_row + (x >> 2)) * 16 + (y & 3) * 4 +
+// (x & 3). Bilinear's four taps share two columns and two rows, so the parts are made once
+// each and added (integers: the same index).
 template <class VI>
-HWY_INLINE VI TexelIndex(const TexLevel& l, VI x, VI y) {
+HWY_INLINE VI TexelColumn(VI x) {
   const hn::DFromV<VI> di;
-  const VI three = hn::Set(di, 3);
-  const VI block = hn::Add(hn::Mul(hn::ShiftRight<2>(y), hn::Set(di, (l.width + 3) >> 2)), hn::ShiftRight<2>(x));
-  return hn::Add(hn::ShiftLeft<4>(block), hn::Add(hn::ShiftLeft<2>(hn::And(y, three)), hn::And(x, three)));
+  return hn::Add(hn::ShiftLeft<4>(hn::ShiftRight<2>(x)), hn::And(x, hn::Set(di, 3)));
+}
+template <class VI>
+HWY_INLINE VI TexelRow(const TexLevel& l, VI y) {
+  const hn::DFromV<VI> di;
+  const VI blocks = hn::Mul(hn::ShiftRight<2>(y), hn::Set(di, ((l.width + 3) >> 2) * 16));
+  return hn::Add(blocks, hn::ShiftLeft<2>(hn::And(y, hn::Set(di, 3))));
 }
 
-// Raw RGBA8 texels (R in the low byte) at (x, y) of level l.
+// Raw RGBA8 texels (R in the low byte) at the texel indices `column + row` of level l.
 template <class DU, class VI>
-HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI x, VI y) {
-  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), TexelIndex(l, x, y));
+HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI column, VI row) {
+  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), hn::Add(column, row));
 }
 
 #if HWY_TARGET == HWY_AVX3_DL
@@ -193,7 +200,7 @@ HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, h
 template <size_t kChannels, class DU, class VI>
 HWY_INLINE void FetchTexels(DU du, const TexelDecode& dec, const TexLevel& l, VI x, VI y,
                             hn::Vec<DU> out[4]) {
-  DecodeTexels<kChannels>(du, dec, GatherTexels(du, l, x, y), out);
+  DecodeTexels<kChannels>(du, dec, GatherTexels(du, l, TexelColumn(x), TexelRow(l, y)), out);
 }
 
 template <size_t kChannels, class D, class V = hn::Vec<D>>
@@ -212,10 +219,11 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
 // textured frame: in a block of 4x4 pixels some lane nearly always straddles two blocks.)
 template <class DU, class VI>
 HWY_INLINE void FetchTexelQuad(DU du, const TexLevel& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
-  raw[0] = GatherTexels(du, l, xa, ya);
-  raw[1] = GatherTexels(du, l, xb, ya);
-  raw[2] = GatherTexels(du, l, xa, yb);
-  raw[3] = GatherTexels(du, l, xb, yb);
+  const VI ca = TexelColumn(xa), cb = TexelColumn(xb), ra = TexelRow(l, ya), rb = TexelRow(l, yb);
+  raw[0] = GatherTexels(du, l, ca, ra);
+  raw[1] = GatherTexels(du, l, cb, ra);
+  raw[2] = GatherTexels(du, l, ca, rb);
+  raw[3] = GatherTexels(du, l, cb, rb);
 }
 
 // Bilinear filtering of level l in two halves: the fetch of the 2x2 texels, and the filter.
