@@ -8,7 +8,8 @@
 //            at all. Any triangle, guard-band sized ones included.
 //   blocks : triangles at most N/2 or N/4 pixels wide run R = 2 or 4 rows per vector, wider
 //            ones up to 2N pixels R = 1 row per vector, one or two vectors across the box;
-//            edge functions per lane in 32 bits (proven exact at the box's corners).
+//            edge functions per lane in 32 bits (proven exact by the vertices' extent, or
+//            else at the box's corners).
 //
 // Then the z plane per lane, clamped, LESS against the tile.
 #if defined(TESSERA_SIMD_COVERAGE_INL_H_) == defined(HWY_TARGET_TOGGLE)
