@@ -29,24 +29,6 @@ HWY_BEFORE_NAMESPACE();
 namespace tessera::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The three edge functions of a triangle, stepped instead of re-evaluated: they are linear
-// and integer, so E(x + 1 pixel) = E(x) - step_x and E(y + 1 pixel) = E(y) + step_y exactly.
-template <class D>
-struct EdgeWalk {
-  int64_t step_x[3];                         // 256 * dy of edge e
-  int64_t step_y[3];                         // 256 * dx of edge e
-  hn::Vec<hn::RebindToUnsigned<D>> lane[3];  // i * step_x per lane i, wrapped to 32 bits
-  HWY_INLINE EdgeWalk(D /*d*/, const TriangleSetup& t) {
-    const hn::RebindToUnsigned<D> du;
-    for (int e = 0; e < 3; ++e) {
-      const int j = e == 2 ? 0 : e + 1;
-      step_x[e] = (int64_t(t.y[j]) - t.y[e]) * 256;
-      step_y[e] = (int64_t(t.x[j]) - t.x[e]) * 256;
-      lane[e] = hn::Mul(LaneIota(du, 0u), hn::Set(du, uint32_t(step_x[e])));
-    }
-  }
-};
-
 // floor(a / b) and its remainder in [0, b), b > 0.
 HWY_INLINE void FloorDiv(int64_t a, int64_t b, int64_t* q, int64_t* r) {
   *q = a / b;
@@ -214,8 +196,9 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
   using VU = hn::Vec<decltype(du)>;
   using MF = hn::Mask<D>;
   const int32_t w = int32_t(hn::Lanes(d) / R);
-  // The edge functions at the box's first pixel centre, in 32 bits where that is proven
-  // exact for every pixel centre of the box (unsigned arithmetic: wraps, no overflow).
+  // The edge functions at the box's first pixel centre and their steps (linear and integer:
+  // E(x + 1 pixel) = E(x) - step_x and E(y + 1 pixel) = E(y) + step_y exactly), in 32 bits
+  // where that is proven exact at every pixel centre of the box (unsigned: wraps, no overflow).
   uint32_t corner[3], step_x[3], step_y[3];
   const uint32_t cx = uint32_t(x_lo) * 256 + 128, cy = uint32_t(y_lo) * 256 + 128;
   for (int e = 0; e < 3; ++e) {
@@ -240,13 +223,13 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
   } else {
     // Linear functions take their extremes over the box at its corners: all four corners of
     // every edge inside +-2^30, every pixel centre of the box is, and 32 bits are exact.
-    const EdgeWalk<D> edges(d, t);
     const int64_t limit = int64_t(1) << 30;
     uint64_t range = 0;
     for (int e = 0; e < 3; ++e) {
+      const int j = e == 2 ? 0 : e + 1;
       const int64_t c = edgeValue(t, e, int64_t(cx), int64_t(cy));
-      const int64_t right = c - edges.step_x[e] * (x_hi - x_lo);
-      const int64_t down = edges.step_y[e] * (y_hi - y_lo);
+      const int64_t right = c - (int64_t(t.y[j]) - t.y[e]) * 256 * (x_hi - x_lo);
+      const int64_t down = (int64_t(t.x[j]) - t.x[e]) * 256 * (y_hi - y_lo);
       range |= uint64_t(c + limit) | uint64_t(right + limit) | uint64_t(c + down + limit) |
                uint64_t(right + down + limit);
       corner[e] = uint32_t(c);
