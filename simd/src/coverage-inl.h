@@ -199,12 +199,12 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
   // The edge functions at the box's first pixel centre and their steps (linear and integer:
   // E(x + 1 pixel) = E(x) - step_x and E(y + 1 pixel) = E(y) + step_y exactly), in 32 bits
   // where that is proven exact at every pixel centre of the box (unsigned: wraps, no overflow).
-  uint32_t corner[3], step_x[3], step_y[3];
+  uint32_t corner[3], dx[3], dy[3], step_x[3], step_y[3];  // dx, dy: edge e's (vertex e -> e + 1)
   const uint32_t cx = uint32_t(x_lo) * 256 + 128, cy = uint32_t(y_lo) * 256 + 128;
   for (int e = 0; e < 3; ++e) {
     const int j = e == 2 ? 0 : e + 1;
-    step_x[e] = (uint32_t(t.y[j]) - uint32_t(t.y[e])) * 256;
-    step_y[e] = (uint32_t(t.x[j]) - uint32_t(t.x[e])) * 256;
+    dx[e] = uint32_t(t.x[j]) - uint32_t(t.x[e]), dy[e] = uint32_t(t.y[j]) - uint32_t(t.y[e]);
+    step_x[e] = dy[e] * 256, step_y[e] = dx[e] * 256;
   }
   auto extent = [](const int32_t (&v)[3]) {
     const int32_t lo = v[0] < v[1] ? (v[0] < v[2] ? v[0] : v[2]) : (v[1] < v[2] ? v[1] : v[2]);
@@ -215,11 +215,8 @@ HWY_INLINE bool ForEachPassingBlock(D d, const TriangleSetup& t, const TileTarge
     // Vertices within 64 pixels of each other each way (nearly every triangle that comes
     // here): the box's pixel centres lie within their extent, so every factor of an edge
     // function there is below 2^14 in magnitude and every value below 2^29 + 1.
-    for (int e = 0; e < 3; ++e) {
-      const int j = e == 2 ? 0 : e + 1;
-      const uint32_t dx = uint32_t(t.x[j]) - uint32_t(t.x[e]), dy = uint32_t(t.y[j]) - uint32_t(t.y[e]);
-      corner[e] = dx * (cy - uint32_t(t.y[e])) - dy * (cx - uint32_t(t.x[e])) + uint32_t(t.edge_bias[e]);
-    }
+    for (int e = 0; e < 3; ++e)
+      corner[e] = dx[e] * (cy - uint32_t(t.y[e])) - dy[e] * (cx - uint32_t(t.x[e])) + uint32_t(t.edge_bias[e]);
   } else {
     // Linear functions take their extremes over the box at its corners: all four corners of
     // every edge inside +-2^30, every pixel centre of the box is, and 32 bits are exact.

@@ -124,10 +124,8 @@ HWY_INLINE void EdgeLanes(D d, const V (&x)[3], const V (&y)[3], const CullParam
     hn::Store(abs_area, d, b->area + i);
   } else {  // (below 2^27)
 #if HWY_TARGET != HWY_SCALAR  // (which has no half vectors, and no int32 lanes here)
-    const hn::Half<D> dh;
-    const hn::Rebind<double, decltype(dh)> dd;
-    hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dh, abs_area)), dd, b->area + i);
-    hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dh, abs_area)), dd, b->area + i + hn::Lanes(dh));
+    const hn::Rebind<double, hn::Half<D>> dd;
+    for (int h = 0; h < 2; ++h) hn::Store(PromoteHalf(dd, abs_area, h), dd, b->area + i + size_t(h) * hn::Lanes(dd));
 #endif
   }
   const auto fscale = hn::Set(df, 1.0f / 256.0f);
