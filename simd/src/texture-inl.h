@@ -1,6 +1,7 @@
 // Vector twin of texture.h: LOD from quad derivatives, wrap modes, nearest / bilinear /
 // trilinear fetch with gathers. Lanes may sample different mip levels: each distinct level
-// among the active lanes is gathered in turn (in practice one or two per vector).
+// among the active lanes is gathered in turn (in practice one or two per vector), except
+// that on AVX-512 bilinear trilinear gathers every lane's two levels at once (LaneLevels).
 #if defined(TESSERA_SIMD_TEXTURE_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_TEXTURE_INL_H_
 #undef TESSERA_SIMD_TEXTURE_INL_H_
@@ -9,6 +10,7 @@
 #endif
 
 #include <cstddef>
+#include <cstdint>
 
 #include <hwy/highway.h>
 
@@ -55,19 +57,20 @@ HWY_INLINE V ReduceCoord(D d, V u, Wrap wrap) {
   return hn::Zero(d);
 }
 
+// (n: the level's size in every lane.)
 template <class DI, class VI = hn::Vec<DI>>
-HWY_INLINE VI WrapIndex(DI di, VI i, int32_t n, Wrap wrap) {
-  const VI zero = hn::Zero(di), vn = hn::Set(di, n);
+HWY_INLINE VI WrapIndex(DI di, VI i, VI vn, Wrap wrap) {
+  const VI zero = hn::Zero(di);
   switch (wrap) {
     case Wrap::kClampToEdge: {
-      const VI last = hn::Set(di, n - 1);
+      const VI last = hn::Sub(vn, hn::Set(di, 1));
       return hn::Min(hn::Max(i, zero), last);  // integers: exact on every target
     }
     case Wrap::kRepeat:
       return hn::IfThenElse(hn::Lt(i, zero), hn::Add(i, vn),
                             hn::IfThenElse(hn::Lt(i, vn), i, hn::Sub(i, vn)));
     case Wrap::kMirroredRepeat: {
-      const VI p = hn::Set(di, 2 * n);
+      const VI p = hn::Add(vn, vn);
       const VI r = hn::IfThenElse(hn::Lt(i, zero), hn::Add(i, p),
                                   hn::IfThenElse(hn::Lt(i, p), i, hn::Sub(i, p)));
       return hn::IfThenElse(hn::Lt(r, vn), r, hn::Sub(hn::Sub(p, hn::Set(di, 1)), r));
@@ -81,18 +84,17 @@ HWY_INLINE VI WrapIndex(DI di, VI i, int32_t n, Wrap wrap) {
 // and nearest's texel). For REPEAT, whose coordinates lie in [0, 1], one fix-up then gives
 // the same index as WrapIndex's two.
 template <bool kBelow, class DI, class VI = hn::Vec<DI>>
-HWY_INLINE VI WrapOneSide(DI di, VI i, int32_t n, Wrap wrap) {
-  if (wrap != Wrap::kRepeat) return WrapIndex(di, i, n, wrap);
-  const VI vn = hn::Set(di, n);
+HWY_INLINE VI WrapOneSide(DI di, VI i, VI vn, Wrap wrap) {
+  if (wrap != Wrap::kRepeat) return WrapIndex(di, i, vn, wrap);
   if constexpr (kBelow) return hn::IfThenElse(hn::Lt(i, hn::Zero(di)), hn::Add(i, vn), i);
   return hn::IfThenElse(hn::Lt(i, vn), i, hn::Sub(i, vn));
 }
 
+// (n: float(size) in every lane.)
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, int32_t n) {
+HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FixedCoord(D d, V reduced, V n) {
   const hn::RebindToSigned<D> di;
-  return hn::ConvertTo(di, hn::Mul(hn::Mul(reduced, hn::Set(d, static_cast<float>(n))),
-                                   hn::Set(d, 256.0f)));
+  return hn::ConvertTo(di, hn::Mul(hn::Mul(reduced, n), hn::Set(d, 256.0f)));
 }
 
 // texelIndex() per lane (below 2^31: levels are at most 32768 texels a side) is the sum of a
@@ -105,17 +107,81 @@ HWY_INLINE VI TexelColumn(VI x) {
   return hn::Add(hn::ShiftLeft<4>(hn::ShiftRight<2>(x)), hn::And(x, hn::Set(di, 3)));
 }
 template <class VI>
-HWY_INLINE VI TexelRow(const TexLevel& l, VI y) {
+HWY_INLINE VI TexelRow(VI pitch, VI y) {  // pitch: ((width + 3) >> 2) * 16, per lane
   const hn::DFromV<VI> di;
-  const VI blocks = hn::Mul(hn::ShiftRight<2>(y), hn::Set(di, ((l.width + 3) >> 2) * 16));
-  return hn::Add(blocks, hn::ShiftLeft<2>(hn::And(y, hn::Set(di, 3))));
+  return hn::Add(hn::Mul(hn::ShiftRight<2>(y), pitch), hn::ShiftLeft<2>(hn::And(y, hn::Set(di, 3))));
 }
 
-// Raw RGBA8 texels (R in the low byte) at the texel indices `column + row` of level l.
-template <class DU, class VI>
-HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const TexLevel& l, VI column, VI row) {
-  return hn::GatherIndex(du, reinterpret_cast<const uint32_t*>(l.rgba), hn::Add(column, row));
+// A mip level as the fetches read it, in every lane: its size, its TexelRow pitch, and the
+// index of its first texel from `base` — one level broadcast (a TexLevel, from its own first
+// texel), or on AVX-512 each lane's own (LaneLevels).
+template <class D>
+struct LevelLanes {
+  hn::Vec<D> width_f, height_f;
+  hn::Vec<hn::RebindToSigned<D>> width, height, pitch, first;
+  const uint32_t* base;
+  LevelLanes(D d, const TexLevel& l)
+      : width_f(hn::Set(d, static_cast<float>(l.width))), height_f(hn::Set(d, static_cast<float>(l.height))),
+        width(hn::Set(hn::RebindToSigned<D>(), l.width)), height(hn::Set(hn::RebindToSigned<D>(), l.height)),
+        pitch(hn::Set(hn::RebindToSigned<D>(), ((l.width + 3) >> 2) * 16)), first(hn::Zero(hn::RebindToSigned<D>())),
+        base(reinterpret_cast<const uint32_t*>(l.rgba)) {}
+  LevelLanes() = default;
+};
+
+// Raw RGBA8 texels (R in the low byte) at the texel indices `column + row` of the lanes' levels.
+template <class DU, class D, class VI>
+HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const LevelLanes<D>& l, VI column, VI row) {
+  return hn::GatherIndex(du, l.base, hn::Add(hn::Add(column, row), l.first));
 }
+
+#undef TESSERA_LANE_LEVELS  // (this file is compiled once per target)
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+#define TESSERA_LANE_LEVELS 1
+// Levels lo..hi of a texture as tables of 16 lanes (lo + i in lane i), from which a vector of
+// levels, one per lane, takes LevelLanes: a fetch for all the lanes whatever their levels.
+// Texel indices count from level lo's first texel; a hardware gather takes any 32-bit
+// index, so the levels need only lie within 2^31 texels of it (make() checks).
+struct LaneLevels {
+  HWY_ALIGN float width_f[16] = {}, height_f[16] = {};
+  HWY_ALIGN int32_t width[16] = {}, height[16] = {}, pitch[16] = {}, first[16] = {};
+  const uint32_t* base = nullptr;
+  int32_t lo = 0;
+  bool make(const TextureView& t, int32_t lowest, int32_t highest) {
+    lo = lowest;
+    base = reinterpret_cast<const uint32_t*>(t.levels[lo].rgba);
+    const uintptr_t origin = reinterpret_cast<uintptr_t>(base);
+    for (int32_t l = lo; l <= highest; ++l) {
+      const TexLevel& level = t.levels[l];
+      const int64_t bytes = int64_t(reinterpret_cast<uintptr_t>(level.rgba) - origin);
+      const int64_t index = bytes / 4, texels = int64_t(paddedTexels(level.width, level.height));
+      if (bytes % 4 != 0 || index < INT32_MIN || index + texels > INT32_MAX) return false;
+      const int32_t i = l - lo;
+      width_f[i] = float(level.width), height_f[i] = float(level.height);
+      width[i] = level.width, height[i] = level.height, pitch[i] = ((level.width + 3) >> 2) * 16;
+      first[i] = int32_t(index);
+    }
+    return true;
+  }
+  template <class D>
+  HWY_INLINE LevelLanes<D> lanes(D d, hn::Vec<hn::RebindToSigned<D>> level) const {
+    const hn::RebindToSigned<D> di;
+    const auto i = hn::Sub(level, hn::Set(di, lo));
+    const auto fi = hn::IndicesFromVec(d, i);
+    const auto ii = hn::IndicesFromVec(di, i);
+    LevelLanes<D> l;
+    l.width_f = hn::TableLookupLanes(hn::Load(d, width_f), fi);
+    l.height_f = hn::TableLookupLanes(hn::Load(d, height_f), fi);
+    l.width = hn::TableLookupLanes(hn::Load(di, width), ii);
+    l.height = hn::TableLookupLanes(hn::Load(di, height), ii);
+    l.pitch = hn::TableLookupLanes(hn::Load(di, pitch), ii);
+    l.first = hn::TableLookupLanes(hn::Load(di, first), ii);
+    l.base = base;
+    return l;
+  }
+};
+#else
+#define TESSERA_LANE_LEVELS 0
+#endif
 
 #if HWY_TARGET == HWY_AVX3_DL
 // The sRGB decode table split into its low and high bytes, 256 each: VPERMI2B tables.
@@ -197,19 +263,19 @@ HWY_INLINE void DecodeTexels(DU du, const TexelDecode& dec, hn::Vec<DU> texel, h
   for (int i = 0; i < 3; ++i) out[i] = hn::GatherIndex(du, dec.lut, hn::BitCast(di, c[i]));
 }
 
-template <size_t kChannels, class DU, class VI>
-HWY_INLINE void FetchTexels(DU du, const TexelDecode& dec, const TexLevel& l, VI x, VI y,
+template <size_t kChannels, class DU, class D, class VI>
+HWY_INLINE void FetchTexels(DU du, const TexelDecode& dec, const LevelLanes<D>& l, VI x, VI y,
                             hn::Vec<DU> out[4]) {
-  DecodeTexels<kChannels>(du, dec, GatherTexels(du, l, TexelColumn(x), TexelRow(l, y)), out);
+  DecodeTexels<kChannels>(du, dec, GatherTexels(du, l, TexelColumn(x), TexelRow(l.pitch, y)), out);
 }
 
 template <size_t kChannels, class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
-                              hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec, const LevelLanes<D>& l, V us,
+                              V vs, hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
-  const auto x = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width)), l.width, t.sampler.wrap_s);
-  const auto y = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height)), l.height, t.sampler.wrap_t);
+  const auto x = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, us, l.width_f)), l.width, t.sampler.wrap_s);
+  const auto y = WrapOneSide<false>(di, hn::ShiftRight<8>(FixedCoord(d, vs, l.height_f)), l.height, t.sampler.wrap_t);
   FetchTexels<kChannels>(du, dec, l, x, y, out);
 }
 
@@ -217,9 +283,9 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
 // (Measured on AVX3_DL: a 64-bit gather of each texel with its right neighbour, where both
 // lie in one block row, and masked gathers for the other lanes, took 1-2.5 % longer per
 // textured frame: in a block of 4x4 pixels some lane nearly always straddles two blocks.)
-template <class DU, class VI>
-HWY_INLINE void FetchTexelQuad(DU du, const TexLevel& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
-  const VI ca = TexelColumn(xa), cb = TexelColumn(xb), ra = TexelRow(l, ya), rb = TexelRow(l, yb);
+template <class DU, class D, class VI>
+HWY_INLINE void FetchTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
+  const VI ca = TexelColumn(xa), cb = TexelColumn(xb), ra = TexelRow(l.pitch, ya), rb = TexelRow(l.pitch, yb);
   raw[0] = GatherTexels(du, l, ca, ra);
   raw[1] = GatherTexels(du, l, cb, ra);
   raw[2] = GatherTexels(du, l, ca, rb);
@@ -236,12 +302,12 @@ struct BilinearTaps {
 };
 
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void FetchBilinear(D d, const TextureView& t, const TexLevel& l, V us, V vs, BilinearTaps<D>* taps) {
+HWY_INLINE void FetchBilinear(D d, const TextureView& t, const LevelLanes<D>& l, V us, V vs, BilinearTaps<D>* taps) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const auto half = hn::Set(di, 128);
-  const auto sx = hn::Sub(FixedCoord(d, us, l.width), half);
-  const auto sy = hn::Sub(FixedCoord(d, vs, l.height), half);
+  const auto sx = hn::Sub(FixedCoord(d, us, l.width_f), half);
+  const auto sy = hn::Sub(FixedCoord(d, vs, l.height_f), half);
   const auto x0 = hn::ShiftRight<8>(sx), y0 = hn::ShiftRight<8>(sy);
   const auto byte = hn::Set(di, 255);
   taps->fx = hn::BitCast(du, hn::And(sx, byte));
@@ -307,7 +373,7 @@ HWY_INLINE void FilterBilinear(D /*d*/, const TexelDecode& dec, const BilinearTa
 }
 
 template <size_t kChannels, class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& l, V us, V vs,
+HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const LevelLanes<D>& l, V us, V vs,
                                hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
   BilinearTaps<D> taps;
   FetchBilinear(d, t, l, us, vs, &taps);
@@ -316,7 +382,7 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
 
 // Level lv for every lane: bilinear where `linear`, nearest elsewhere.
 template <size_t kChannels, class D, class V = hn::Vec<D>>
-HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, const TexLevel& lv, bool all_linear,
+HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, const LevelLanes<D>& lv, bool all_linear,
                             bool all_nearest, hn::Mask<D> linear, V us, V vs,
                             hn::Vec<hn::RebindToUnsigned<D>> s[4]) {
   const hn::RebindToUnsigned<D> du;
@@ -347,13 +413,13 @@ HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, 
   // The common case, all active lanes on one level: sampled straight into `out`, without
   // merging lanes (merges of arrays kept in memory cost store-forwarding stalls).
   if (hn::AllTrue(d, hn::Or(here, hn::Not(active)))) {
-    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, out);
+    SampleLevel<kChannels>(d, t, dec, LevelLanes<D>(d, t.levels[l]), all_linear, all_nearest, linear, us, vs, out);
     return;
   }
   for (size_t c = 0; c < kChannels; ++c) out[c] = hn::Zero(du);
   for (;;) {
     hn::Vec<decltype(du)> s[4];
-    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
+    SampleLevel<kChannels>(d, t, dec, LevelLanes<D>(d, t.levels[l]), all_linear, all_nearest, linear, us, vs, s);
     for (size_t c = 0; c < kChannels; ++c) out[c] = hn::IfThenElse(hn::RebindMask(du, here), s[c], out[c]);
     active = hn::AndNot(here, active);
     if (hn::AllFalse(d, active)) return;
@@ -381,8 +447,8 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
     // (one thread: Avocado -6 %, Duck, DamagedHelmet and sphere 64 -1 to -2 %).
     if (hn::AllTrue(d, hn::Or(linear, hn::Not(active)))) {
       BilinearTaps<D> fine, coarse;
-      FetchBilinear(d, t, t.levels[first], us, vs, &fine);
-      FetchBilinear(d, t, t.levels[first + 1], us, vs, &coarse);
+      FetchBilinear(d, t, LevelLanes<D>(d, t.levels[first]), us, vs, &fine);
+      FetchBilinear(d, t, LevelLanes<D>(d, t.levels[first + 1]), us, vs, &coarse);
       FilterBilinear<kChannels>(d, dec, fine, out);
       FilterBilinear<kChannels>(d, dec, coarse, b);
       return;
@@ -394,6 +460,25 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
   const auto todo = hn::Or(active, blend);
   const bool all_linear = hn::AllTrue(d, hn::Or(linear, hn::Not(todo)));
   const bool all_nearest = hn::AllFalse(d, hn::And(linear, todo));
+#if TESSERA_LANE_LEVELS
+  if constexpr (hn::MaxLanes(d) == 16) {
+    // Each lane's two levels in one fetch each (bilinear), not a pass per level: blocks
+    // across triangles with different texel densities often span three or four levels.
+    // (Every lane's level is valid, and a lane blends only below the last level.)
+    const auto coarse_level = hn::IfThenElse(hn::RebindMask(di, blend), next, level);
+    const int32_t lo = hn::GetLane(hn::MinOfLanes(di, level));
+    const int32_t hi = hn::GetLane(hn::MaxOfLanes(di, coarse_level));
+    LaneLevels levels;
+    if (all_linear && levels.make(t, lo, hi)) {
+      BilinearTaps<D> fine, coarse;
+      FetchBilinear(d, t, levels.lanes(d, level), us, vs, &fine);
+      FetchBilinear(d, t, levels.lanes(d, coarse_level), us, vs, &coarse);
+      FilterBilinear<kChannels>(d, dec, fine, out);
+      FilterBilinear<kChannels>(d, dec, coarse, b);
+      return;
+    }
+  }
+#endif
   for (size_t c = 0; c < kChannels; ++c) out[c] = b[c] = hn::Zero(du);
   auto fine = active, coarse = blend;  // the lanes still waiting for each fetch
   for (;;) {
@@ -402,7 +487,7 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
     const auto as_fine = hn::And(hn::RebindMask(d, hn::Eq(level, hn::Set(di, l))), fine);
     const auto as_coarse = hn::And(hn::RebindMask(d, hn::Eq(next, hn::Set(di, l))), coarse);
     hn::Vec<decltype(du)> s[4];
-    SampleLevel<kChannels>(d, t, dec, t.levels[l], all_linear, all_nearest, linear, us, vs, s);
+    SampleLevel<kChannels>(d, t, dec, LevelLanes<D>(d, t.levels[l]), all_linear, all_nearest, linear, us, vs, s);
     for (size_t c = 0; c < kChannels; ++c) {
       out[c] = hn::IfThenElse(hn::RebindMask(du, as_fine), s[c], out[c]);
       b[c] = hn::IfThenElse(hn::RebindMask(du, as_coarse), s[c], b[c]);
