@@ -415,6 +415,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
                       RegionRecords* once_in) {
     assert(tiles.state[tile] != kWritten && "a tile written out is never drawn again");
     simd::TileTarget target = tileTarget(tiles, int(tile), fb, options, &arena.tile_shaded[tile]);
+    if (draws.size() == 1) target.only_draw = 0;
     const bool once = once_in && tiles.state[tile] == kUntouched;
     if (once) {
       target.color = once_in->color.data();

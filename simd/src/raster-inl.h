@@ -422,7 +422,8 @@ HWY_NOINLINE void ResolveTile(const TriangleSetup* records, const uint32_t* reco
         color = hn::IfThenElse(hn::RebindMask(du, keep), rgba, color);
       } else {
         const bool quads = quadsOfOne(ids, todo);
-        const VI draw = hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
+        const VI draw = tile.only_draw >= 0 ? hn::Set(di, tile.only_draw)
+                                            : hn::BitCast(di, hn::GatherIndex(du, record_draw, safe));
 #if !TESSERA_TRANSPOSED_TRI
         const GatheredTri<decltype(d)> tri{base, hn::Mul(safe, hn::Set(di, int32_t(kRecordFloats)))};
 #endif

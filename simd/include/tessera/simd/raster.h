@@ -92,6 +92,8 @@ struct TileTarget {
   uint32_t* coverage_count;        // optional, frame-sized (frame_width per row)
   int32_t frame_width;
   uint64_t* pixels_shaded;         // incremented per fragment that passes the depth test
+  int32_t only_draw = -1;          // deferred shading: the draw of every record when they are
+                                   // all of one (no per-pixel draw lookup), else -1
 };
 
 }  // namespace tessera::simd
