@@ -1,7 +1,7 @@
 // Vector twin of texture.h: LOD from quad derivatives, wrap modes, nearest / bilinear /
 // trilinear fetch with gathers. Lanes may sample different mip levels: each distinct level
 // among the active lanes is gathered in turn (in practice one or two per vector), except
-// that on AVX-512 bilinear trilinear gathers every lane's two levels at once (LaneLevels).
+// that on AVX-512 trilinear filtering gathers every lane's two levels at once (LaneLevels).
 #if defined(TESSERA_SIMD_TEXTURE_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_TEXTURE_INL_H_
 #undef TESSERA_SIMD_TEXTURE_INL_H_
@@ -106,8 +106,10 @@ HWY_INLINE VI TexelColumn(VI x) {
   const hn::DFromV<VI> di;
   return hn::Add(hn::ShiftLeft<4>(hn::ShiftRight<2>(x)), hn::And(x, hn::Set(di, 3)));
 }
+// The texels of a block row (16 per block) of a level `width` texels wide.
+HWY_INLINE int32_t BlockRowTexels(int32_t width) { return ((width + 3) >> 2) * 16; }
 template <class VI>
-HWY_INLINE VI TexelRow(VI pitch, VI y) {  // pitch: ((width + 3) >> 2) * 16, per lane
+HWY_INLINE VI TexelRow(VI pitch, VI y) {  // pitch: BlockRowTexels(width), per lane
   const hn::DFromV<VI> di;
   return hn::Add(hn::Mul(hn::ShiftRight<2>(y), pitch), hn::ShiftLeft<2>(hn::And(y, hn::Set(di, 3))));
 }
@@ -123,7 +125,7 @@ struct LevelLanes {
   LevelLanes(D d, const TexLevel& l)
       : width_f(hn::Set(d, static_cast<float>(l.width))), height_f(hn::Set(d, static_cast<float>(l.height))),
         width(hn::Set(hn::RebindToSigned<D>(), l.width)), height(hn::Set(hn::RebindToSigned<D>(), l.height)),
-        pitch(hn::Set(hn::RebindToSigned<D>(), ((l.width + 3) >> 2) * 16)), first(hn::Zero(hn::RebindToSigned<D>())),
+        pitch(hn::Set(hn::RebindToSigned<D>(), BlockRowTexels(l.width))), first(hn::Zero(hn::RebindToSigned<D>())),
         base(reinterpret_cast<const uint32_t*>(l.rgba)) {}
   LevelLanes() = default;
 };
@@ -142,7 +144,6 @@ HWY_INLINE hn::Vec<DU> GatherTexels(DU du, const LevelLanes<D>& l, VI column, VI
 // Texel indices count from level lo's first texel; a hardware gather takes any 32-bit
 // index, so the levels need only lie within 2^31 texels of it (make() checks).
 struct LaneLevels {
-  HWY_ALIGN float width_f[16] = {}, height_f[16] = {};
   HWY_ALIGN int32_t width[16] = {}, height[16] = {}, pitch[16] = {}, first[16] = {};
   const uint32_t* base = nullptr;
   int32_t lo = 0;
@@ -156,8 +157,7 @@ struct LaneLevels {
       const int64_t index = bytes / 4, texels = int64_t(paddedTexels(level.width, level.height));
       if (bytes % 4 != 0 || index < INT32_MIN || index + texels > INT32_MAX) return false;
       const int32_t i = l - lo;
-      width_f[i] = float(level.width), height_f[i] = float(level.height);
-      width[i] = level.width, height[i] = level.height, pitch[i] = ((level.width + 3) >> 2) * 16;
+      width[i] = level.width, height[i] = level.height, pitch[i] = BlockRowTexels(level.width);
       first[i] = int32_t(index);
     }
     return true;
@@ -166,13 +166,12 @@ struct LaneLevels {
   HWY_INLINE LevelLanes<D> lanes(D d, hn::Vec<hn::RebindToSigned<D>> level) const {
     const hn::RebindToSigned<D> di;
     const auto i = hn::Sub(level, hn::Set(di, lo));
-    const auto fi = hn::IndicesFromVec(d, i);
     const auto ii = hn::IndicesFromVec(di, i);
     LevelLanes<D> l;
-    l.width_f = hn::TableLookupLanes(hn::Load(d, width_f), fi);
-    l.height_f = hn::TableLookupLanes(hn::Load(d, height_f), fi);
     l.width = hn::TableLookupLanes(hn::Load(di, width), ii);
     l.height = hn::TableLookupLanes(hn::Load(di, height), ii);
+    l.width_f = hn::ConvertTo(d, l.width);  // exact: sizes are at most 32768
+    l.height_f = hn::ConvertTo(d, l.height);
     l.pitch = hn::TableLookupLanes(hn::Load(di, pitch), ii);
     l.first = hn::TableLookupLanes(hn::Load(di, first), ii);
     l.base = base;
