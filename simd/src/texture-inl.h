@@ -2,6 +2,8 @@
 // trilinear fetch with gathers. Lanes may sample different mip levels: each distinct level
 // among the active lanes is gathered in turn (in practice one or two per vector), except
 // that on AVX-512 trilinear filtering gathers every lane's two levels at once (LaneLevels).
+// On AVX-512, small footprints are read from a window of texel blocks by permutes instead
+// (WindowTexelQuad).
 #if defined(TESSERA_SIMD_TEXTURE_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef TESSERA_SIMD_TEXTURE_INL_H_
 #undef TESSERA_SIMD_TEXTURE_INL_H_
@@ -122,11 +124,12 @@ struct LevelLanes {
   hn::Vec<D> width_f, height_f;
   hn::Vec<hn::RebindToSigned<D>> width, height, pitch, first;
   const uint32_t* base;
+  int32_t blocks_x = 0, blocks_y = 0;  // one level's blocks per row and column (0: per-lane levels)
   LevelLanes(D d, const TexLevel& l)
       : width_f(hn::Set(d, static_cast<float>(l.width))), height_f(hn::Set(d, static_cast<float>(l.height))),
         width(hn::Set(hn::RebindToSigned<D>(), l.width)), height(hn::Set(hn::RebindToSigned<D>(), l.height)),
         pitch(hn::Set(hn::RebindToSigned<D>(), BlockRowTexels(l.width))), first(hn::Zero(hn::RebindToSigned<D>())),
-        base(reinterpret_cast<const uint32_t*>(l.rgba)) {}
+        base(reinterpret_cast<const uint32_t*>(l.rgba)), blocks_x((l.width + 3) >> 2), blocks_y((l.height + 3) >> 2) {}
   LevelLanes() = default;
 };
 
@@ -278,12 +281,83 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
   FetchTexels<kChannels>(du, dec, l, x, y, out);
 }
 
-// The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11), by four 32-bit gathers.
+#undef TESSERA_TEXEL_WINDOW  // (this file is compiled once per target)
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+#define TESSERA_TEXEL_WINDOW 1
+// Bilinear's 2x2 texels of one level for 16 lanes whose texels all lie in a window of 2x2
+// blocks (8x8 texels): four loads, then two permutes (VPERMI2D over a block row's two
+// blocks) and a blend per tap, where a 16-lane gather issues about every 17 cycles on this
+// Zen 5 host whatever its mask. The same texels. False where some lane's texels lie outside
+// the window, or the level has fewer than 2x2 blocks.
+//
+// The window starts at the lowest column and row of the block's corner lanes (0, 3, 12,
+// 15): where the lanes are a 4x4 block of pixels of one triangle, its uv are a projective
+// map of the block, whose extremes lie at corners — about 96-99.9 % of the narrow fetches of
+// the textured scenes fit (rounding, wrap and a footprint wider than the window miss). The
+// check of every lane keeps the rest exact.
+template <class DU, class D, class VI>
+HWY_INLINE bool WindowTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
+  const hn::RebindToSigned<DU> di;
+  if (l.blocks_x < 2 || l.blocks_y < 2) return false;
+  const VI x_min = hn::Min(xa, xb), x_max = hn::Max(xa, xb), y_min = hn::Min(ya, yb), y_max = hn::Max(ya, yb);
+  // The corners' columns in the high and rows in the low 16 bits of a lane (both below
+  // 2^15), brought to lanes 0-3 and reduced by 16-bit minimums: both minimums at once.
+  const __m512i corners = _mm512_set_epi32(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 15, 12, 3, 0);
+  __m128i m = _mm512_castsi512_si128(
+      _mm512_permutexvar_epi32(corners, hn::Or(hn::ShiftLeft<16>(x_min), y_min).raw));
+  m = _mm_min_epu16(m, _mm_shuffle_epi32(m, 0x4E));  // lanes 2 3 0 1
+  m = _mm_min_epu16(m, _mm_shuffle_epi32(m, 0xB1));  // lanes 1 0 3 2
+  const uint32_t lowest = uint32_t(_mm_cvtsi128_si32(m));
+  const int32_t x_block = int32_t(lowest >> 18), y_block = int32_t(lowest & 0xFFFF) >> 2;
+  // (In the last block column or row, the window starts a block earlier: its loads stay
+  // within the level.)
+  const int32_t bx = x_block < l.blocks_x - 2 ? x_block : l.blocks_x - 2;
+  const int32_t by = y_block < l.blocks_y - 2 ? y_block : l.blocks_y - 2;
+  const VI x0 = hn::Set(di, 4 * bx), y0 = hn::Set(di, 4 * by), eight = hn::Set(di, 8);
+  const auto inside = hn::And(hn::And(hn::Not(hn::Lt(x_min, x0)), hn::Lt(x_max, hn::Add(x0, eight))),
+                              hn::And(hn::Not(hn::Lt(y_min, y0)), hn::Lt(y_max, hn::Add(y0, eight))));
+  if (!hn::AllTrue(di, inside)) return false;
+  const uint32_t* top = l.base + (size_t(by) * size_t(l.blocks_x) + size_t(bx)) * 16;
+  const uint32_t* bottom = top + size_t(l.blocks_x) * 16;
+  const __m512i t0 = _mm512_loadu_si512(top), t1 = _mm512_loadu_si512(top + 16);
+  const __m512i b0 = _mm512_loadu_si512(bottom), b1 = _mm512_loadu_si512(bottom + 16);
+  // A texel's index among its block row's two blocks: its TexelColumn from block bx on and
+  // its row within the block; which of the two block rows, from its row.
+  const VI from = hn::Set(di, 16 * bx), three = hn::Set(di, 3), second = hn::Add(y0, hn::Set(di, 4));
+  const VI ca = hn::Sub(TexelColumn(xa), from), cb = hn::Sub(TexelColumn(xb), from);
+  const VI ra = hn::ShiftLeft<2>(hn::And(ya, three)), rb = hn::ShiftLeft<2>(hn::And(yb, three));
+  const __mmask16 lower_a = hn::Not(hn::Lt(ya, second)).raw, lower_b = hn::Not(hn::Lt(yb, second)).raw;
+  auto tap = [&](VI c, VI r, __mmask16 lower) {
+    const __m512i i = hn::Add(c, r).raw;
+    return hn::Vec<DU>{_mm512_mask_blend_epi32(lower, _mm512_permutex2var_epi32(t0, i, t1),
+                                               _mm512_permutex2var_epi32(b0, i, b1))};
+  };
+  raw[0] = tap(ca, ra, lower_a);
+  raw[1] = tap(cb, ra, lower_a);
+  raw[2] = tap(ca, rb, lower_b);
+  raw[3] = tap(cb, rb, lower_b);
+  return true;
+}
+#else
+#define TESSERA_TEXEL_WINDOW 0
+#endif
+
+// The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11): by four 32-bit gathers, or
+// on AVX-512 from a window of blocks where `narrow` says the footprint is likely small (at
+// most about a texel per pixel: magnification, trilinear's coarser level). One thread, the
+// window against gathers: BoxTextured and Avocado about -5 %, the Duck -2 %. (Tried at every
+// fetch: at the finer level, 1-2 texels per pixel, the window held only 61-65 % of
+// DamagedHelmet's and Avocado's fetches, and DamagedHelmet took 2.6 % longer.)
 // (Measured on AVX3_DL: a 64-bit gather of each texel with its right neighbour, where both
 // lie in one block row, and masked gathers for the other lanes, took 1-2.5 % longer per
 // textured frame: in a block of 4x4 pixels some lane nearly always straddles two blocks.)
 template <class DU, class D, class VI>
-HWY_INLINE void FetchTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
+HWY_INLINE void FetchTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4], bool narrow) {
+#if TESSERA_TEXEL_WINDOW
+  if constexpr (hn::MaxLanes(DU()) == 16) {
+    if (narrow && WindowTexelQuad(du, l, xa, xb, ya, yb, raw)) return;
+  }
+#endif
   const VI ca = TexelColumn(xa), cb = TexelColumn(xb), ra = TexelRow(l.pitch, ya), rb = TexelRow(l.pitch, yb);
   raw[0] = GatherTexels(du, l, ca, ra);
   raw[1] = GatherTexels(du, l, cb, ra);
@@ -301,7 +375,8 @@ struct BilinearTaps {
 };
 
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void FetchBilinear(D d, const TextureView& t, const LevelLanes<D>& l, V us, V vs, BilinearTaps<D>* taps) {
+HWY_INLINE void FetchBilinear(D d, const TextureView& t, const LevelLanes<D>& l, V us, V vs, BilinearTaps<D>* taps,
+                               bool narrow = false) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const auto half = hn::Set(di, 128);
@@ -316,7 +391,7 @@ HWY_INLINE void FetchBilinear(D d, const TextureView& t, const LevelLanes<D>& l,
   const auto xb = WrapOneSide<false>(di, hn::Add(x0, one), l.width, t.sampler.wrap_s);
   const auto ya = WrapOneSide<true>(di, y0, l.height, t.sampler.wrap_t);
   const auto yb = WrapOneSide<false>(di, hn::Add(y0, one), l.height, t.sampler.wrap_t);
-  FetchTexelQuad(du, l, xa, xb, ya, yb, taps->raw);
+  FetchTexelQuad(du, l, xa, xb, ya, yb, taps->raw, narrow);
 }
 
 template <size_t kChannels, class D>
@@ -373,9 +448,9 @@ HWY_INLINE void FilterBilinear(D /*d*/, const TexelDecode& dec, const BilinearTa
 
 template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec, const LevelLanes<D>& l, V us, V vs,
-                               hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+                               hn::Vec<hn::RebindToUnsigned<D>> out[4], bool narrow = false) {
   BilinearTaps<D> taps;
-  FetchBilinear(d, t, l, us, vs, &taps);
+  FetchBilinear(d, t, l, us, vs, &taps, narrow);
   FilterBilinear<kChannels>(d, dec, taps, out);
 }
 
@@ -383,10 +458,10 @@ HWY_INLINE void SampleBilinear(D d, const TextureView& t, const TexelDecode& dec
 template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, const LevelLanes<D>& lv, bool all_linear,
                             bool all_nearest, hn::Mask<D> linear, V us, V vs,
-                            hn::Vec<hn::RebindToUnsigned<D>> s[4]) {
+                            hn::Vec<hn::RebindToUnsigned<D>> s[4], bool narrow = false) {
   const hn::RebindToUnsigned<D> du;
   if (all_linear) {
-    SampleBilinear<kChannels>(d, t, dec, lv, us, vs, s);
+    SampleBilinear<kChannels>(d, t, dec, lv, us, vs, s, narrow);
   } else if (all_nearest) {
     SampleNearest<kChannels>(d, t, dec, lv, us, vs, s);
   } else {
@@ -402,7 +477,7 @@ HWY_INLINE void SampleLevel(D d, const TextureView& t, const TexelDecode& dec, c
 template <size_t kChannels, class D, class V = hn::Vec<D>>
 HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, hn::Vec<hn::RebindToSigned<D>> level,
                              hn::Mask<D> linear, V us, V vs, hn::Mask<D> active,
-                             hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+                             hn::Vec<hn::RebindToUnsigned<D>> out[4], bool narrow = false) {
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
   const bool all_linear = hn::AllTrue(d, hn::Or(linear, hn::Not(active)));
@@ -412,7 +487,8 @@ HWY_INLINE void SampleLevels(D d, const TextureView& t, const TexelDecode& dec, 
   // The common case, all active lanes on one level: sampled straight into `out`, without
   // merging lanes (merges of arrays kept in memory cost store-forwarding stalls).
   if (hn::AllTrue(d, hn::Or(here, hn::Not(active)))) {
-    SampleLevel<kChannels>(d, t, dec, LevelLanes<D>(d, t.levels[l]), all_linear, all_nearest, linear, us, vs, out);
+    SampleLevel<kChannels>(d, t, dec, LevelLanes<D>(d, t.levels[l]), all_linear, all_nearest, linear, us, vs, out,
+                           narrow);
     return;
   }
   for (size_t c = 0; c < kChannels; ++c) out[c] = hn::Zero(du);
@@ -447,7 +523,7 @@ HWY_INLINE void SampleTwoLevels(D d, const TextureView& t, const TexelDecode& de
     if (hn::AllTrue(d, hn::Or(linear, hn::Not(active)))) {
       BilinearTaps<D> fine, coarse;
       FetchBilinear(d, t, LevelLanes<D>(d, t.levels[first]), us, vs, &fine);
-      FetchBilinear(d, t, LevelLanes<D>(d, t.levels[first + 1]), us, vs, &coarse);
+      FetchBilinear(d, t, LevelLanes<D>(d, t.levels[first + 1]), us, vs, &coarse, true);
       FilterBilinear<kChannels>(d, dec, fine, out);
       FilterBilinear<kChannels>(d, dec, coarse, b);
       return;
@@ -535,7 +611,8 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec,
   if (hn::AllFalse(d, active)) return;
   const auto blend = hn::And(hn::RebindMask(d, hn::Gt(f, zero)), active);
   if (hn::AllFalse(d, blend)) {
-    SampleLevels<kChannels>(d, t, dec, level, linear, us, vs, active, out);
+    const bool magnified = hn::AllTrue(d, hn::Or(hn::RebindMask(d, mag), hn::Not(active)));
+    SampleLevels<kChannels>(d, t, dec, level, linear, us, vs, active, out, magnified);
     return;
   }
   hn::Vec<decltype(du)> b[4];
