@@ -14,7 +14,8 @@
 //                                         phong (6 varyings: position, normal), textured
 //                                         (8: + uv)
 //   Kernel/texture/<filter>/<TARGET|twin> sample_array, 4096 samples of a 64x64 pixel block
-//                                         mapped onto a 128x128 sRGB texture with a mip chain,
+//                                         (in 4x4 blocks, the resolve's order) mapped onto a
+//                                         128x128 sRGB texture with a mip chain,
 //                                         REPEAT: nearest (1 texel/pixel, no mips), bilinear
 //                                         (magnified, no mips), trilinear (minified 2-3.5x,
 //                                         LOD constant along rows, varying down the block)
@@ -227,16 +228,20 @@ std::unique_ptr<TextureSet> textureSet(Filter f) {
   s->view.sampler.mip = f == Filter::kTrilinear ? simd::MipMode::kLinear : simd::MipMode::kNone;
   // Pixel (x, y) of the block -> texel coordinates: rotated by 0.35 rad, `scale` texels per
   // pixel (for trilinear growing down the block, as on a receding floor).
+  // The samples in blocks of 4x4 pixels, rows of 4 within a block, as the resolve shades them.
   const float c = std::cos(0.35f), sn = std::sin(0.35f);
-  for (int y = 0; y < kTile; ++y) {
-    const float scale = f == Filter::kNearest ? 1.0f : f == Filter::kBilinear ? 0.7f : 2.0f + 1.5f * float(y) / kTile;
-    const int32_t lod = int32_t(std::log2(scale) * 256.0f);  // lodFixed8 of this footprint
-    for (int x = 0; x < kTile; ++x) {
-      s->u.push_back((float(x) * c - float(y) * sn) * scale / 128.0f + 0.3f);
-      s->v.push_back((float(x) * sn + float(y) * c) * scale / 128.0f + 0.1f);
-      s->lod8.push_back(lod);
-    }
-  }
+  for (int by = 0; by < kTile; by += 4)
+    for (int bx = 0; bx < kTile; bx += 4)
+      for (int y = by; y < by + 4; ++y) {
+        const float scale =
+            f == Filter::kNearest ? 1.0f : f == Filter::kBilinear ? 0.7f : 2.0f + 1.5f * float(y) / kTile;
+        const int32_t lod = int32_t(std::log2(scale) * 256.0f);  // lodFixed8 of this footprint
+        for (int x = bx; x < bx + 4; ++x) {
+          s->u.push_back((float(x) * c - float(y) * sn) * scale / 128.0f + 0.3f);
+          s->v.push_back((float(x) * sn + float(y) * c) * scale / 128.0f + 0.1f);
+          s->lod8.push_back(lod);
+        }
+      }
   return s;
 }
 

@@ -284,58 +284,59 @@ HWY_INLINE void SampleNearest(D d, const TextureView& t, const TexelDecode& dec,
 #undef TESSERA_TEXEL_WINDOW  // (this file is compiled once per target)
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
 #define TESSERA_TEXEL_WINDOW 1
-// Bilinear's 2x2 texels of one level for 16 lanes whose texels all lie in a window of 2x2
-// blocks (8x8 texels): four loads, then two permutes (VPERMI2D over a block row's two
-// blocks) and a blend per tap, where a 16-lane gather issues about every 17 cycles on this
+// Bilinear's 2x2 texels of one level for 16 lanes whose texels all lie in a window of 3x3
+// blocks (12x12 texels) around lane 0's block: nine loads, then per tap two permutes and a
+// blend per block row (VPERMI2D over its first two blocks, VPERMD over the third) and two
+// blends between the rows, where a 16-lane gather issues about every 17 cycles on this
 // Zen 5 host whatever its mask. The same texels. False where some lane's texels lie outside
-// the window, or the level has fewer than 2x2 blocks.
+// the window, or the level has fewer than 3x3 blocks.
 //
-// The window starts at the lowest column and row of the block's corner lanes (0, 3, 12,
-// 15): where the lanes are a 4x4 block of pixels of one triangle, its uv are a projective
-// map of the block, whose extremes lie at corners — about 96-99.9 % of the narrow fetches of
-// the textured scenes fit (rounding, wrap and a footprint wider than the window miss). The
-// check of every lane keeps the rest exact.
+// Where the lanes are a 4x4 block of pixels and the footprint is at most a texel per pixel,
+// every lane's texels lie within 4 of lane 0's, so within the window: 93-99.9 % of the
+// narrow fetches of the textured scenes fit (wrap, and blocks across uv seams, miss). A
+// window placed by the lanes' lowest texel instead (a 2x2-block window from a reduction)
+// saved less: the reduction lengthened the chain of dependent operations before the loads.
 template <class DU, class D, class VI>
 HWY_INLINE bool WindowTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI ya, VI yb, hn::Vec<DU> raw[4]) {
   const hn::RebindToSigned<DU> di;
-  if (l.blocks_x < 2 || l.blocks_y < 2) return false;
+  if (l.blocks_x < 3 || l.blocks_y < 3) return false;
   const VI x_min = hn::Min(xa, xb), x_max = hn::Max(xa, xb), y_min = hn::Min(ya, yb), y_max = hn::Max(ya, yb);
-  // The corners' columns in the high and rows in the low 16 bits of a lane (both below
-  // 2^15), brought to lanes 0-3 and reduced by 16-bit minimums: both minimums at once.
-  const __m512i corners = _mm512_set_epi32(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 15, 12, 3, 0);
-  __m128i m = _mm512_castsi512_si128(
-      _mm512_permutexvar_epi32(corners, hn::Or(hn::ShiftLeft<16>(x_min), y_min).raw));
-  m = _mm_min_epu16(m, _mm_shuffle_epi32(m, 0x4E));  // lanes 2 3 0 1
-  m = _mm_min_epu16(m, _mm_shuffle_epi32(m, 0xB1));  // lanes 1 0 3 2
-  const uint32_t lowest = uint32_t(_mm_cvtsi128_si32(m));
-  const int32_t x_block = int32_t(lowest >> 18), y_block = int32_t(lowest & 0xFFFF) >> 2;
-  // (In the last block column or row, the window starts a block earlier: its loads stay
-  // within the level.)
-  const int32_t bx = x_block < l.blocks_x - 2 ? x_block : l.blocks_x - 2;
-  const int32_t by = y_block < l.blocks_y - 2 ? y_block : l.blocks_y - 2;
-  const VI x0 = hn::Set(di, 4 * bx), y0 = hn::Set(di, 4 * by), eight = hn::Set(di, 8);
-  const auto inside = hn::And(hn::And(hn::Not(hn::Lt(x_min, x0)), hn::Lt(x_max, hn::Add(x0, eight))),
-                              hn::And(hn::Not(hn::Lt(y_min, y0)), hn::Lt(y_max, hn::Add(y0, eight))));
+  // The window: blocks bx..bx + 2 of block rows by..by + 2, moved inside the level at its
+  // borders (its loads stay within the level).
+  const int32_t x_block = (hn::GetLane(xa) >> 2) - 1, y_block = (hn::GetLane(ya) >> 2) - 1;
+  const int32_t bx = x_block < 0 ? 0 : x_block < l.blocks_x - 3 ? x_block : l.blocks_x - 3;
+  const int32_t by = y_block < 0 ? 0 : y_block < l.blocks_y - 3 ? y_block : l.blocks_y - 3;
+  const VI x0 = hn::Set(di, 4 * bx), y0 = hn::Set(di, 4 * by), twelve = hn::Set(di, 12);
+  const auto inside = hn::And(hn::And(hn::Not(hn::Lt(x_min, x0)), hn::Lt(x_max, hn::Add(x0, twelve))),
+                              hn::And(hn::Not(hn::Lt(y_min, y0)), hn::Lt(y_max, hn::Add(y0, twelve))));
   if (!hn::AllTrue(di, inside)) return false;
-  const uint32_t* top = l.base + (size_t(by) * size_t(l.blocks_x) + size_t(bx)) * 16;
-  const uint32_t* bottom = top + size_t(l.blocks_x) * 16;
-  const __m512i t0 = _mm512_loadu_si512(top), t1 = _mm512_loadu_si512(top + 16);
-  const __m512i b0 = _mm512_loadu_si512(bottom), b1 = _mm512_loadu_si512(bottom + 16);
-  // A texel's index among its block row's two blocks: its TexelColumn from block bx on and
-  // its row within the block; which of the two block rows, from its row.
-  const VI from = hn::Set(di, 16 * bx), three = hn::Set(di, 3), second = hn::Add(y0, hn::Set(di, 4));
+  const uint32_t* first = l.base + (size_t(by) * size_t(l.blocks_x) + size_t(bx)) * 16;
+  const size_t pitch = size_t(l.blocks_x) * 16;
+  __m512i w[3][3];
+  for (size_t r = 0; r < 3; ++r)
+    for (size_t c = 0; c < 3; ++c) w[r][c] = _mm512_loadu_si512(first + r * pitch + c * 16);
+  // A texel's index among its block row's three blocks: its TexelColumn from block bx on and
+  // its row within the block; which block row, from its row.
+  const VI from = hn::Set(di, 16 * bx), three = hn::Set(di, 3);
   const VI ca = hn::Sub(TexelColumn(xa), from), cb = hn::Sub(TexelColumn(xb), from);
   const VI ra = hn::ShiftLeft<2>(hn::And(ya, three)), rb = hn::ShiftLeft<2>(hn::And(yb, three));
-  const __mmask16 lower_a = hn::Not(hn::Lt(ya, second)).raw, lower_b = hn::Not(hn::Lt(yb, second)).raw;
-  auto tap = [&](VI c, VI r, __mmask16 lower) {
-    const __m512i i = hn::Add(c, r).raw;
-    return hn::Vec<DU>{_mm512_mask_blend_epi32(lower, _mm512_permutex2var_epi32(t0, i, t1),
-                                               _mm512_permutex2var_epi32(b0, i, b1))};
+  const VI y4 = hn::Add(y0, hn::Set(di, 4)), y8 = hn::Add(y0, hn::Set(di, 8)), k31 = hn::Set(di, 31);
+  const __mmask16 a1 = hn::Not(hn::Lt(ya, y4)).raw, a2 = hn::Not(hn::Lt(ya, y8)).raw;
+  const __mmask16 b1 = hn::Not(hn::Lt(yb, y4)).raw, b2 = hn::Not(hn::Lt(yb, y8)).raw;
+  auto tap = [&](VI c, VI r, __mmask16 row1, __mmask16 row2) {
+    const VI iv = hn::Add(c, r);
+    const __m512i i = iv.raw;
+    const __mmask16 third = hn::Gt(iv, k31).raw;
+    auto row = [&](size_t k) {
+      return _mm512_mask_blend_epi32(third, _mm512_permutex2var_epi32(w[k][0], i, w[k][1]),
+                                     _mm512_permutexvar_epi32(i, w[k][2]));
+    };
+    return hn::Vec<DU>{_mm512_mask_blend_epi32(row2, _mm512_mask_blend_epi32(row1, row(0), row(1)), row(2))};
   };
-  raw[0] = tap(ca, ra, lower_a);
-  raw[1] = tap(cb, ra, lower_a);
-  raw[2] = tap(ca, rb, lower_b);
-  raw[3] = tap(cb, rb, lower_b);
+  raw[0] = tap(ca, ra, a1, a2);
+  raw[1] = tap(cb, ra, a1, a2);
+  raw[2] = tap(ca, rb, b1, b2);
+  raw[3] = tap(cb, rb, b1, b2);
   return true;
 }
 #else
@@ -344,10 +345,9 @@ HWY_INLINE bool WindowTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI 
 
 // The 2x2 raw texels of bilinear filtering (t00, t10, t01, t11): by four 32-bit gathers, or
 // on AVX-512 from a window of blocks where `narrow` says the footprint is likely small (at
-// most about a texel per pixel: magnification, trilinear's coarser level). One thread, the
-// window against gathers: BoxTextured and Avocado about -5 %, the Duck -2 %. (Tried at every
-// fetch: at the finer level, 1-2 texels per pixel, the window held only 61-65 % of
-// DamagedHelmet's and Avocado's fetches, and DamagedHelmet took 2.6 % longer.)
+// most about a texel per pixel: magnification, trilinear's coarser level). (At the finer
+// level too, 1-2 texels per pixel, fewer vectors fit, and the mispredicted checks cost more
+// than the gathers saved: Avocado +2.5 %, DamagedHelmet +1.6 %.)
 // (Measured on AVX3_DL: a 64-bit gather of each texel with its right neighbour, where both
 // lie in one block row, and masked gathers for the other lanes, took 1-2.5 % longer per
 // textured frame: in a block of 4x4 pixels some lane nearly always straddles two blocks.)
