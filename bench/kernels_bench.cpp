@@ -227,8 +227,8 @@ std::unique_ptr<TextureSet> textureSet(Filter f) {
   s->view.sampler.mag_linear = s->view.sampler.min_linear = f != Filter::kNearest;
   s->view.sampler.mip = f == Filter::kTrilinear ? simd::MipMode::kLinear : simd::MipMode::kNone;
   // Pixel (x, y) of the block -> texel coordinates: rotated by 0.35 rad, `scale` texels per
-  // pixel (for trilinear growing down the block, as on a receding floor).
-  // The samples in blocks of 4x4 pixels, rows of 4 within a block, as the resolve shades them.
+  // pixel (for trilinear growing down the block, as on a receding floor); the samples in
+  // 4x4-pixel blocks, rows of 4 within a block, as the resolve shades them.
   const float c = std::cos(0.35f), sn = std::sin(0.35f);
   for (int by = 0; by < kTile; by += 4)
     for (int bx = 0; bx < kTile; bx += 4)
