@@ -220,6 +220,7 @@ void frameBenchmark(benchmark::State& state, LazyScene* lazy, FrameSize size, te
   o.cull = tessera::CullMode::kNone;
   o.force_repeat_trilinear = true;
   o.srgb = false;
+  o.normal_maps = false;  // the compare's settings: the peer has no normal maps
   o.path = path;
   o.isa = isa;
   o.threads = threads;

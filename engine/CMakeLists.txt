@@ -5,6 +5,7 @@ add_library(tessera_engine STATIC
   src/gltf_loader.cpp
   src/image_io.cpp
   src/normals.cpp
+  src/tangents.cpp
   src/procedural.cpp
   src/reference_renderer.cpp
   src/render.cpp

@@ -535,6 +535,12 @@ static void testErrors(void) {
   md.base_color_texture = 3;
   CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "base_color_texture 3 does not exist");
   md.base_color_texture = -1;
+  md.normal_texture = 2;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "normal_texture 2 does not exist");
+  md.normal_texture = -1;
+  md.normal_texcoord = 2;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "normal_texcoord 2 must be 0 or 1");
+  md.normal_texcoord = 0;
   md.alpha_mode = 9;
   CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "alpha_mode 9");
   md.alpha_mode = TESSERA_ALPHA_OPAQUE;
@@ -682,6 +688,71 @@ static void testVersion(void) {
   CHECK(strcmp(tessera_status_name((tessera_status)77), "unknown status") == 0);
 }
 
+/* ---- A normal map through the C ABI: a quad with uv (u along +x, v down: the image's up is
+ * +y) and no tangents, whose material's 1x1 map tilts the normal along u; one directional
+ * light along +z gives N.L = the tilted normal's z. normal_maps = 0 ignores the map. */
+static void testNormalMap(tessera_renderer* r) {
+  tessera_scene* s = newScene();
+  const uint8_t texel[4] = {230, 128, 200, 255};
+  tessera_texture_desc td;
+  tessera_texture_desc_init(&td);
+  td.pixels = texel;
+  td.width = td.height = 1;
+  td.srgb = 0;
+  td.mips_in_linear_light = 0;
+  int32_t tex = -1;
+  CHECK_OK(tessera_scene_add_texture(s, &td, &tex));
+  const float albedo[4] = {0.5f, 0.25f, 0.75f, 1.0f};
+  tessera_material_desc md;
+  tessera_material_desc_init(&md);
+  memcpy(md.base_color, albedo, sizeof albedo);
+  md.normal_texture = tex;
+  int32_t material = -1;
+  CHECK_OK(tessera_scene_add_material(s, &md, &material));
+  const float quad[] = {-0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0};
+  const float uv[] = {0, 1, 1, 1, 1, 0, 0, 0};
+  const float up[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  const uint32_t idx[] = {0, 1, 2, 0, 2, 3};
+  tessera_mesh_desc m;
+  tessera_mesh_desc_init(&m);
+  m.vertex_count = 4;
+  m.positions = quad;
+  m.normals = up;
+  m.uv0 = uv;
+  m.indices = idx;
+  m.index_count = 6;
+  m.material = material;
+  int32_t mesh = -1;
+  CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
+  CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
+  addDirectional(s, 0, 0, 1, 1.0f);
+  const double ka = 0.1, kd = 0.8;
+  const double x = 230 / 255.0 * 2 - 1, y = 128 / 255.0 * 2 - 1, z = 200 / 255.0 * 2 - 1;
+  const double ndotl = z / sqrt(x * x + y * y + z * z);
+  tessera_frame_settings fs;
+  tessera_frame_settings_init(&fs);
+  fs.srgb = 0;
+  fs.ks = 0.0f;
+  const tessera_camera cam = orthoCamera();
+  for (int maps = 1; maps >= 0; --maps) {
+    fs.normal_maps = maps;
+    int want[3];
+    for (int c = 0; c < 3; ++c) want[c] = expectedByte(ka * albedo[c] + albedo[c] * kd * (maps ? ndotl : 1.0));
+    tessera_framebuffer fb = frame();
+    CHECK_OK(tessera_render(r, s, &cam, &fs, &fb));
+    int bad = 0;
+    for (int py = 4; py < 12; ++py)
+      for (int px = 4; px < 12; ++px) {
+        const uint8_t* p = pixel(px, py);
+        if ((p[0] != want[0] || p[1] != want[1] || p[2] != want[2]) && bad++ < 3)
+          fprintf(stderr, "normal map %d: pixel (%d,%d) = %d %d %d, want %d %d %d\n", maps, px, py, p[0], p[1], p[2],
+                  want[0], want[1], want[2]);
+      }
+    CHECK_EQ_INT(bad, 0);
+  }
+  tessera_scene_destroy(s);
+}
+
 int main(void) {
   testVersion();
   const char* paths[] = {"fast", "reference"};
@@ -697,6 +768,7 @@ int main(void) {
     printf("-- %s path\n", paths[path]);
     testDiffuseQuad(r);
     testSpecularTriangle(r);
+    testNormalMap(r);
     testStructSizes(r);
     testFrameMemory(r);
     tessera_renderer_destroy(r);

@@ -586,26 +586,36 @@ Texture randomTexture(Rng& rng, int index) {
   return t;
 }
 
-Material randomMaterial(Rng& rng, int texture_count) {
+// One of texture_count (> 0) textures, either uv set, any sampler.
+TextureRef randomTextureRef(Rng& rng, int texture_count) {
   static const Wrap kWraps[] = {Wrap::kRepeat, Wrap::kClampToEdge, Wrap::kMirroredRepeat};
   static const MipFilter kMips[] = {MipFilter::kNone, MipFilter::kNearest, MipFilter::kLinear};
+  TextureRef r;
+  r.texture = rng.below(texture_count);
+  r.texcoord = rng.chance(0.3f) ? 1 : 0;
+  r.sampler.wrap_s = kWraps[rng.below(3)];
+  r.sampler.wrap_t = kWraps[rng.below(3)];
+  r.sampler.mag_linear = rng.chance(0.5f);
+  r.sampler.min_linear = rng.chance(0.5f);
+  r.sampler.mip = kMips[rng.below(3)];
+  return r;
+}
+
+Material randomMaterial(Rng& rng, int texture_count) {
   Material m;
   const glm::vec3 rgb = rng.vec3(0.0f, 1.2f);
   m.base_color = glm::vec4(rgb, rng.chance(0.5f) ? 1.0f : rng.unit());
   if (texture_count > 0 && rng.chance(0.75f)) {
-    m.base_color_texture.texture = rng.below(texture_count);
-    m.base_color_texture.texcoord = rng.chance(0.3f) ? 1 : 0;
-    Sampler& s = m.base_color_texture.sampler;
-    s.wrap_s = kWraps[rng.below(3)];
-    s.wrap_t = kWraps[rng.below(3)];
-    s.mag_linear = rng.chance(0.5f);
-    s.min_linear = rng.chance(0.5f);
-    s.mip = kMips[rng.below(3)];
+    m.base_color_texture = randomTextureRef(rng, texture_count);
   }
   m.double_sided = rng.chance(0.5f);
   const int a = rng.below(4);
   m.alpha_mode = a < 2 ? AlphaMode::kOpaque : a == 2 ? AlphaMode::kMask : AlphaMode::kBlend;
   m.alpha_cutoff = rng.unit();
+  if (texture_count > 0 && rng.chance(0.4f)) {  // a normal map (any texture's texels will do)
+    m.normal_texture = randomTextureRef(rng, texture_count);
+    m.normal_scale = rng.chance(0.2f) ? 1.0f : rng.range(-2.0f, 2.0f);
+  }
   return m;
 }
 
@@ -620,7 +630,7 @@ float oddValue(Rng& rng) {
 Primitive randomPrimitive(Rng& rng, int material_count, const glm::vec3& eye, bool odd_values) {
   Primitive p;
   const bool normals = rng.chance(0.85f), colors = rng.chance(0.4f), uv0 = rng.chance(0.85f),
-             uv1 = rng.chance(0.4f);
+             uv1 = rng.chance(0.4f), tangents = rng.chance(0.6f);
   const float uv_scale = rng.chance(0.1f) ? 1e4f : rng.range(0.5f, 4.0f);
   auto vertex = [&](const glm::vec3& pos) {
     p.positions.push_back(pos);
@@ -628,8 +638,12 @@ Primitive randomPrimitive(Rng& rng, int material_count, const glm::vec3& eye, bo
     if (colors) p.colors.push_back(glm::vec4{rng.vec3(-0.2f, 1.3f), rng.range(-0.1f, 1.1f)});
     if (uv0) p.uv0.push_back(glm::vec2{rng.range(-uv_scale, uv_scale), rng.range(-uv_scale, uv_scale)});
     if (uv1) p.uv1.push_back(glm::vec2{rng.range(-2.0f, 3.0f), rng.range(-2.0f, 3.0f)});
+    if (tangents)  // handedness mostly +-1, sometimes in between (interpolated across a seam)
+      p.tangents.push_back(glm::vec4{rng.chance(0.05f) ? glm::vec3(0.0f) : rng.vec3(-1.0f, 1.0f),
+                                     rng.chance(0.8f) ? (rng.chance(0.5f) ? 1.0f : -1.0f) : rng.range(-1.0f, 1.0f)});
     if (odd_values && rng.chance(0.02f)) {  // NaN / Inf in one attribute
-      const int which = rng.below(4);
+      const int which = rng.below(5);
+      if (which == 4 && tangents) p.tangents.back().x = oddValue(rng);
       if (which == 0 && normals) p.normals.back().y = oddValue(rng);
       if (which == 1 && colors) p.colors.back().x = oddValue(rng);
       if (which == 2 && uv0) p.uv0.back().x = oddValue(rng);

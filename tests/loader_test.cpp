@@ -1257,6 +1257,32 @@ TEST(GltfAssets, KnownCounts) {
   }
 }
 
+// Generated tangents against the ones an exporter wrote (Avocado's TANGENT, MikkTSpace): the
+// same handedness and nearly the same direction on almost every vertex; and a normal-mapped
+// file without TANGENT (DamagedHelmet) gets them on load.
+TEST(GltfAssets, GeneratedTangentsAgreeWithTheFiles) {
+  REQUIRE_ASSETS();
+  const Scene avocado = loadAsset("Avocado/glTF/Avocado.gltf");
+  ASSERT_FALSE(avocado.meshes.empty());
+  Primitive p = avocado.meshes[0].primitives[0];
+  ASSERT_EQ(p.tangents.size(), p.positions.size());
+  const std::vector<glm::vec4> file = p.tangents;
+  ASSERT_TRUE(generateTangents(p, 0));
+  size_t same_hand = 0, close = 0;
+  for (size_t i = 0; i < file.size(); ++i) {
+    same_hand += (file[i].w < 0) == (p.tangents[i].w < 0);
+    close += glm::dot(glm::normalize(glm::vec3(file[i])), glm::vec3(p.tangents[i])) > 0.95f;
+  }
+  EXPECT_GE(same_hand, file.size() * 99 / 100) << file.size() << " vertices";
+  EXPECT_GE(close, file.size() * 98 / 100) << file.size() << " vertices";
+
+  const Scene helmet = loadAsset("DamagedHelmet/glTF-Binary/DamagedHelmet.glb");
+  ASSERT_FALSE(helmet.meshes.empty());
+  const Primitive& h = helmet.meshes[0].primitives[0];
+  EXPECT_GE(helmet.materials.at(size_t(h.material)).normal_texture.texture, 0);
+  EXPECT_EQ(h.tangents.size(), h.positions.size());
+}
+
 TEST(GltfAssets, Buggy) {
   REQUIRE_ASSETS();
   const auto t0 = std::chrono::steady_clock::now();

@@ -664,5 +664,113 @@ TEST(PhongRender, SingleSidedBackFacesAreCulledInAuto) {
   }
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Normal maps on the quad: uv u = x / kS and v = 1 - y / kS (glTF's v grows down the image,
+// so the image's up is world +y), a constant map texel, tangents from generateTangents().
+
+struct NormalMapCase {
+  uint8_t texel[3];        // the map's RGB, everywhere
+  float scale = 1.0f;
+  bool mirror_v = false;   // v = y / kS: the image upside down on the quad
+  bool maps = true;        // RenderOptions::normal_maps
+};
+
+Scene normalMappedQuad(const QuadCase& qc, const NormalMapCase& nc) {
+  Scene s = quadScene(qc);
+  Primitive& p = s.meshes[0].primitives[0];
+  for (const glm::vec3& c : p.positions)
+    p.uv0.push_back({c.x / kS, nc.mirror_v ? c.y / kS : 1.0f - c.y / kS});
+  EXPECT_TRUE(generateTangents(p, 0));
+  std::vector<uint8_t> rgba;
+  for (int i = 0; i < 16; ++i) rgba.insert(rgba.end(), {nc.texel[0], nc.texel[1], nc.texel[2], 255});
+  Texture t;
+  EXPECT_TRUE(makeTexture(rgba.data(), 4, 4, /*srgb=*/false, false, "normals", &t).ok());
+  s.textures.push_back(std::move(t));
+  s.materials[0].normal_texture.texture = 0;
+  s.materials[0].normal_scale = nc.scale;
+  return s;
+}
+
+// The shading normal that the map's texel means on the quad (tangent +x, bitangent +y, or -y
+// with the image mirrored), in double.
+glm::dvec3 mappedNormal(const NormalMapCase& nc) {
+  const glm::dvec3 m((nc.texel[0] / 255.0 * 2.0 - 1.0) * nc.scale, (nc.texel[1] / 255.0 * 2.0 - 1.0) * nc.scale,
+                     nc.texel[2] / 255.0 * 2.0 - 1.0);
+  return glm::normalize(glm::dvec3(m.x, nc.mirror_v ? -m.y : m.y, m.z));
+}
+
+// Largest |byte - 255 * clamp(expected)| of a normal-mapped Phong render against the formula
+// with shading normal n, and the image.
+double normalMapError(const QuadCase& qc, const NormalMapCase& nc, glm::dvec3 n, Image* out = nullptr) {
+  Image im;
+  im.rgba.assign(size_t(kS) * kS * 4, 0);
+  FramebufferView fb;
+  fb.color = im.rgba.data();
+  fb.width = fb.height = kS;
+  fb.row_stride = kS * 4;
+  RenderOptions o;
+  o.srgb = false;
+  o.phong = phongParams(qc);
+  o.normal_maps = nc.maps;
+  const Status st = render(normalMappedQuad(qc, nc), orthoCamera(qc.eye), o, fb, &im.stats);
+  EXPECT_TRUE(st.ok()) << st.error;
+  const PhongParams k = phongParams(qc);
+  const glm::dvec3 albedo(kAlbedo), ia(qc.ambient);
+  double worst = 0;
+  for (int y = 0; y < kS; ++y)
+    for (int x = 0; x < kS; ++x) {
+      const TermsD t = phongD(modelLights(qc.lights), k.kd, k.ks, k.shininess, pixelWorld(x, y), n,
+                              glm::dvec3(qc.eye));
+      const glm::dvec3 want = double(k.ka) * ia * albedo + albedo * t.d + t.s;
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(im.px(x, y)[c] - 255.0 * std::clamp(want[c], 0.0, 1.0)));
+    }
+  if (out) *out = std::move(im);
+  return worst;
+}
+
+TEST(Tangents, FollowUAndKeepTheMappingsHandedness) {
+  for (bool mirror : {false, true}) {
+    QuadCase qc{"quad", twoLights(), {40, 24, 80}};
+    NormalMapCase nc{{128, 128, 255}};
+    nc.mirror_v = mirror;
+    const Scene s = normalMappedQuad(qc, nc);
+    for (const glm::vec4& t : s.meshes[0].primitives[0].tangents) {
+      EXPECT_EQ(t, glm::vec4(1, 0, 0, mirror ? -1 : 1)) << (mirror ? "mirrored" : "plain");
+    }
+  }
+  Primitive none;  // no uv: nothing to derive them from
+  none.positions.assign(3, glm::vec3(0));
+  none.normals.assign(3, glm::vec3(0, 0, 1));
+  none.indices = {0, 1, 2};
+  EXPECT_FALSE(generateTangents(none, 0));
+  EXPECT_TRUE(none.tangents.empty());
+}
+
+TEST(PhongRender, NormalMapTiltsTheNormalInTangentSpace) {
+  // Light from the upper right and in front, eye above the middle: a normal tilted to +x or
+  // +y (the image's right, its up) turns towards the light.
+  const std::vector<Light> lights = {dirLight({0.6f, 0.5f, 0.62f}, {0.9f, 0.9f, 0.9f})};
+  QuadCase qc{"mapped", lights, {32, 32, 60}};
+  NormalMapCase flat{{128, 128, 255}}, right{{230, 128, 200}}, up{{128, 230, 200}}, up_mirrored = up,
+      up_half = up;
+  up_mirrored.mirror_v = true;
+  up_half.scale = 0.5f;
+  for (const NormalMapCase* nc : {&flat, &right, &up, &up_mirrored, &up_half}) {
+    const glm::dvec3 n = mappedNormal(*nc);
+    EXPECT_LE(normalMapError(qc, *nc, n), kTolerance) << n.x << " " << n.y << " " << n.z;
+  }
+  // The tilts are real: the formula with the unperturbed normal is far off.
+  EXPECT_GT(normalMapError(qc, right, {0, 0, 1}), 20.0);
+  EXPECT_GT(normalMapError(qc, up, {0, 0, 1}), 20.0);
+  EXPECT_GT(normalMapError(qc, up_mirrored, {0, 0, 1}), 20.0);
+  EXPECT_GT(normalMapError(qc, up_half, mappedNormal(up)), 5.0);
+  // normal_maps = false: the geometric normal.
+  NormalMapCase off = right;
+  off.maps = false;
+  EXPECT_LE(normalMapError(qc, off, {0, 0, 1}), kTolerance);
+}
+
 }  // namespace
 }  // namespace tessera

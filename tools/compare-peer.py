@@ -15,8 +15,9 @@ Settings (the peer's defaults, which tessera-render takes as flags):
                      the peer and passed to both as --eye --target --up --fovy --near --far
                      --light, so both get the very same numbers
   Phong              --ka 0.1 --kd 0.8 --ks 0.5 --shininess 32 --shading phong, to both
-  tessera only       --samplers forced --cull none --linear --crease 180 (the peer: trilinear
-                     + REPEAT everywhere, no culling, no colour conversion, smooth normals)
+  tessera only       --samplers forced --cull none --linear --crease 180 --normal-maps off (the
+                     peer: trilinear + REPEAT everywhere, no culling, no colour conversion,
+                     smooth normals, no normal maps)
   threads N          llvmpipe: LP_NUM_THREADS=N (N rasterizer threads plus the application
                      thread, which runs its whole front end); tessera: --threads N (N threads
                      in all, the calling thread included)
@@ -374,7 +375,7 @@ def main():
                                      (['--out', png['llvmpipe']] if first else []),
                                      dict(peer_env_add, LP_NUM_THREADS=str(n))),
                         'tessera': ([render] + args + size + views[name] +
-                                    ['--samplers', 'forced', '--linear', '--crease', '180', '--threads', str(n)] +
+                                    ['--samplers', 'forced', '--linear', '--crease', '180', '--normal-maps', 'off', '--threads', str(n)] +
                                     (['--stats'] if with_stats else []) + tessera_extra +
                                     (['-o', png['tessera']] if first else []), {}),
                     }
@@ -464,7 +465,7 @@ def main():
         'settings': {'sizes': ['%dx%d' % s for s in sizes], 'threads': threads, 'reps': reps, 'frames': frames,
                      'warmup_frames': 2, 'scenes': [s for s, _ in scenes], 'peer_malloc': a.peer_malloc,
                      'peer_env': env_text(peer_env_add), 'wait_idle': idle, 'tolerance': a.tolerance,
-                     'tessera_flags': ' '.join(['--samplers forced --linear --crease 180 --threads N'] + tessera_extra),
+                     'tessera_flags': ' '.join(['--samplers forced --linear --crease 180 --normal-maps off --threads N'] + tessera_extra),
                      'peer_flags': ' '.join(peer_extra), 'peer_renderer': peer_renderer,
                      'threads_meaning': 'llvmpipe: LP_NUM_THREADS=N rasterizer threads + the application thread; '
                                         'tessera: --threads N threads in all',

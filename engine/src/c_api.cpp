@@ -4,6 +4,7 @@
 #include "tessera/tessera.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstddef>
 #include <cstdio>
@@ -190,6 +191,7 @@ tessera_status toSettings(const char* fn, const tessera_frame_settings* in, tess
   out->phong.kd = s.kd;
   out->phong.ks = s.ks;
   out->phong.shininess = s.shininess;
+  out->normal_maps = s.normal_maps != 0;
   return TESSERA_OK;
 }
 
@@ -279,6 +281,14 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
                  fn, m.base_color_texture, scene.textures.size());
   if (!inRange(m.texcoord, 0, 1))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: texcoord %d must be 0 or 1", fn, m.texcoord);
+  if (m.normal_texture < -1 || m.normal_texture >= int32_t(scene.textures.size()))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: normal_texture %d does not exist (%zu textures)",
+                 fn, m.normal_texture, scene.textures.size());
+  if (!inRange(m.normal_texcoord, 0, 1))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: normal_texcoord %d must be 0 or 1", fn,
+                 m.normal_texcoord);
+  if (!std::isfinite(m.normal_scale))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: normal_scale is not finite", fn);
   if (!inRange(m.wrap_s, 0, 2) || !inRange(m.wrap_t, 0, 2))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: wrap_s %d / wrap_t %d is not a TESSERA_WRAP_*",
                  fn, m.wrap_s, m.wrap_t);
@@ -301,6 +311,8 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
   smp.mag_linear = m.mag_linear != 0;
   smp.min_linear = m.min_linear != 0;
   smp.mip = mips[m.mip_filter];
+  mat.normal_texture = {m.normal_texture, m.normal_texcoord, smp};
+  mat.normal_scale = m.normal_scale;
   mat.double_sided = m.double_sided != 0;
   const tessera::AlphaMode modes[] = {tessera::AlphaMode::kOpaque, tessera::AlphaMode::kMask,
                                       tessera::AlphaMode::kBlend};

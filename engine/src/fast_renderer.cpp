@@ -317,11 +317,14 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
 
   Scratch<simd::TextureView>& views = arena.views;
   Scratch<simd::DrawParams>& params = arena.params;
-  views.resize(draws.size());
+  views.resize(2 * draws.size());  // per draw: its base colour texture's, its normal map's
   params.resize(draws.size());
   for (size_t i = 0; i < draws.size(); ++i) {
-    if (draws[i].texture >= 0) views[i] = textureView(frame, scene, draws[i]);
-    params[i] = drawParams(frame, draws[i], draws[i].texture >= 0 ? &views[i] : nullptr);
+    const Draw& d = draws[i];
+    if (d.texture >= 0) views[2 * i] = textureView(frame, scene, d);
+    if (d.normal_texture >= 0) views[2 * i + 1] = normalTextureView(frame, d);
+    params[i] = drawParams(frame, d, d.texture >= 0 ? &views[2 * i] : nullptr,
+                           d.normal_texture >= 0 ? &views[2 * i + 1] : nullptr);
   }
 
   // Threads: tiles are independent, each owned by one worker while its bin runs, so no

@@ -119,13 +119,16 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
     if (scene.textures[t].levels.empty())
       return Status::failure("texture " + std::to_string(t) + " has no image (use makeTexture)");
   for (size_t m = 0; m < scene.materials.size(); ++m) {
-    const int t = scene.materials[m].base_color_texture.texture;
-    if (t < -1 || t >= int(scene.textures.size()))
-      return Status::failure("material " + std::to_string(m) + ": texture " + std::to_string(t) +
-                             " does not exist");
-    if (scene.materials[m].base_color_texture.texcoord < 0 ||
-        scene.materials[m].base_color_texture.texcoord > 1)
-      return Status::failure("material " + std::to_string(m) + ": texcoord must be 0 or 1");
+    for (const TextureRef* ref : {&scene.materials[m].base_color_texture, &scene.materials[m].normal_texture}) {
+      const char* what = ref == &scene.materials[m].normal_texture ? "normal texture " : "texture ";
+      if (ref->texture < -1 || ref->texture >= int(scene.textures.size()))
+        return Status::failure("material " + std::to_string(m) + ": " + what + std::to_string(ref->texture) +
+                               " does not exist");
+      if (ref->texcoord < 0 || ref->texcoord > 1)
+        return Status::failure("material " + std::to_string(m) + ": " + what + "texcoord must be 0 or 1");
+    }
+    if (!std::isfinite(scene.materials[m].normal_scale))
+      return Status::failure("material " + std::to_string(m) + ": normal_scale is not finite");
   }
 
   // Reuse the previous frame's tables (steady rendering allocates nothing).
@@ -207,6 +210,14 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
         d.texture = ref.texture;
         d.sampler = samplerFor(ref.sampler, options);
       }
+      const TextureRef& normal = d.material->normal_texture;
+      if (options.normal_maps && options.shading == Shading::kPhong && normal.texture >= 0 &&
+          !prim.tangents.empty() && !(normal.texcoord == 0 ? prim.uv0 : prim.uv1).empty()) {
+        d.normal_texture = normal.texture;
+        d.normal_texcoord = normal.texcoord;
+        d.normal_sampler = samplerFor(normal.sampler, options);
+        f.normal_maps = true;
+      }
       (d.material->alpha_mode == AlphaMode::kBlend ? blended : *draws).push_back(d);
     }
   }
@@ -226,7 +237,18 @@ simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw
   return v;
 }
 
-simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture) {
+simd::TextureView normalTextureView(const Frame& frame, const Draw& draw) {
+  const std::vector<simd::TexLevel>& levels = frame.tex_levels[draw.normal_texture];
+  simd::TextureView v;
+  v.levels = levels.data();
+  v.level_count = int32_t(levels.size());
+  v.rgb_lut = v.alpha_lut = simd::linearDecodeTable();
+  v.sampler = draw.normal_sampler;
+  return v;
+}
+
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture,
+                            const simd::TextureView* normal_texture) {
   simd::DrawParams p;
   p.shading = frame.shading == Shading::kFlat ? simd::ShadingMode::kFlat
               : frame.shading == Shading::kGouraud ? simd::ShadingMode::kGouraud
@@ -244,6 +266,9 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
   p.lighting = &frame.lighting;
   p.texture = texture;
   p.uv_varying = draw.texcoord == 0 ? kUv0 : kUv1;
+  p.normal_texture = normal_texture;
+  p.normal_uv_varying = draw.normal_texcoord == 0 ? kUv0 : kUv1;
+  p.normal_scale = m.normal_scale;
   return p;
 }
 
@@ -274,6 +299,15 @@ void gouraudLight(const Frame& frame, const Draw& draw, ClipVertex* cv) {
   }
 }
 
+// Normal-mapped draws: vertex i's world tangent (the world 3x3 times the tangent, as
+// positions turn) and its handedness, negated when the world matrix mirrors (the bitangent
+// cross(n, t) turns the other way there).
+void tangentVaryings(const Draw& draw, size_t i, ClipVertex* cv) {
+  const glm::vec4& t = draw.prim->tangents[i];
+  toArray(glm::mat3(draw.world) * glm::vec3(t), &cv->v[kTangent]);
+  cv->v[kTangent + 3] = draw.mirrored ? -t.w : t.w;
+}
+
 // The vertex kernel's uniforms and input streams of a draw, from vertex `first` on.
 void kernelInputs(const Frame& frame, const Draw& draw, size_t first, simd::VertexUniforms* u,
                   simd::VertexStreams* in) {
@@ -301,6 +335,8 @@ void transformVerticesFast(const Frame& frame, const Draw& draw, size_t first, s
   kernels.transform_vertices(u, in, last - first, {reinterpret_cast<float*>(out), simd::kRecordWords});
   if (frame.shading == Shading::kGouraud)
     for (size_t i = 0; i < last - first; ++i) gouraudLight(frame, draw, &out[i]);
+  if (draw.normal_texture >= 0)
+    for (size_t i = first; i < last; ++i) tangentVaryings(draw, i, &out[i - first]);
 }
 
 }  // namespace
@@ -328,6 +364,7 @@ void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_
     if (!p.uv1.empty()) { cv.v[kUv1] = p.uv1[i].x; cv.v[kUv1 + 1] = p.uv1[i].y; }
     if (draw.has_color)
       for (int k = 0; k < 4; ++k) cv.v[kColor + k] = p.colors[i][k];
+    if (draw.normal_texture >= 0) tangentVaryings(draw, i, &cv);
     if (gouraud) {
       float n_unit[3] = {normal.x, normal.y, normal.z};
       simd::normalize3(n_unit);

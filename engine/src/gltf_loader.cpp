@@ -739,6 +739,10 @@ Status Loader::convertPrimitive(int mesh_index, int prim_index, Primitive* out, 
   }
 
   if (out->normals.empty()) generateNormals(*out, options_.crease_degrees);
+  if (gp.material >= 0 && out->tangents.empty()) {  // normal maps need tangents: made from the uv
+    const tinygltf::NormalTextureInfo& normal = model_.materials[size_t(gp.material)].normalTexture;
+    if (normal.index >= 0) generateTangents(*out, normal.texCoord);
+  }
   *drawn = true;
   return Status::success();
 }

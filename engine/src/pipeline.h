@@ -27,6 +27,7 @@ using simd::kColor;
 using simd::kGouraudBack;
 using simd::kGouraudFront;
 using simd::kNormal;
+using simd::kTangent;
 using simd::kUv0;
 using simd::kUv1;
 using simd::kVaryingCount;
@@ -114,6 +115,11 @@ struct Draw {
   int texture = -1;                // base colour texture index or -1
   int texcoord = 0;
   simd::SamplerState sampler;
+  // Phong shading's normal map: texture index or -1 (none, or the primitive lacks tangents
+  // or the texcoord set), its texcoord set and sampler.
+  int normal_texture = -1;
+  int normal_texcoord = 0;
+  simd::SamplerState normal_sampler;
 };
 
 // The frame's uniforms: what every stage needs besides the draw.
@@ -129,6 +135,7 @@ struct Frame {
   float guard_x = 0, guard_y = 0;  // guard band half-extents in NDC
   // Texture views, one per scene texture, with mip level tables.
   std::vector<std::vector<simd::TexLevel>> tex_levels;
+  bool normal_maps = false;  // some draw has a normal map
 };
 
 // Validates the inputs and derives the Frame and the draws (opaque and masked first, then
@@ -149,12 +156,14 @@ inline bool indicesInRange(const uint32_t* indices, size_t count, size_t vertice
                  : simd::indicesBelow(indices, count, uint32_t(vertices));
 }
 
-// The texture view of a draw's base colour texture.
+// The texture views of a draw: its base colour texture's, and its normal map's (linear data).
 simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw);
+simd::TextureView normalTextureView(const Frame& frame, const Draw& draw);
 
-// The pixel computation's parameters for a draw; `texture` (the draw's view, or null when
-// untextured) must outlive them.
-simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture);
+// The pixel computation's parameters for a draw; `texture` and `normal_texture` (the draw's
+// views, or null when it has none) must outlive them.
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture,
+                            const simd::TextureView* normal_texture);
 
 // Perspective divide, viewport and 16.8 snap of v (fills sx, sy, z, q).
 void projectVertex(const Frame& frame, ClipVertex* v);
@@ -209,10 +218,10 @@ VaryingList varyingList(uint32_t mask);
 void setupRecord(const ClipVertex& v, const VaryingList& list, float* out);
 
 // Whether a frame's set-up can read set-up records instead of full vertices: Phong shading
-// (flat lighting reads the unclipped vertices' world positions, and Gouraud's varyings
-// are lit after the vertex kernel).
+// without normal maps (flat lighting reads the unclipped vertices' world positions, and
+// Gouraud's varyings and the tangents are made after the vertex kernel).
 inline bool setupFromRecords(const Frame& frame) {
-  return frame.shading == Shading::kPhong;
+  return frame.shading == Shading::kPhong && !frame.normal_maps;
 }
 
 // Sets up the triangle with set-up records (a, b, c) (post-clip, w > 0). Returns false when

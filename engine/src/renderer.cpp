@@ -108,6 +108,7 @@ RenderOptions Renderer::renderOptions(const FrameSettings& s) const {
   o.force_repeat_trilinear = s.force_repeat_trilinear;
   o.srgb = s.srgb;
   o.phong = s.phong;
+  o.normal_maps = s.normal_maps;
   o.path = impl_->config.path;
   o.isa = impl_->config.isa;
   o.tile_size = impl_->config.tile_size;
@@ -170,6 +171,18 @@ Status checkMaterial(const Scene& scene, int material) {
     return Status::failure("mesh arrays: material " + std::to_string(material) + " does not exist (" +
                            std::to_string(scene.materials.size()) + " materials)");
   return {};
+}
+
+// buildPrimitive() for a primitive of `scene`, whose material must exist; when that material
+// has a normal map and the arrays no tangents, they are generated.
+Status buildScenePrimitive(const Scene& scene, const MeshArrays& arrays, Primitive* out) {
+  Status s = checkMaterial(scene, arrays.material);
+  if (s.ok()) s = buildPrimitive(arrays, out);
+  if (s.ok() && arrays.material >= 0 && out->tangents.empty()) {
+    const TextureRef& normal = scene.materials[size_t(arrays.material)].normal_texture;
+    if (normal.texture >= 0) generateTangents(*out, normal.texcoord);
+  }
+  return s;
 }
 
 template <class F>
@@ -249,12 +262,10 @@ Status buildPrimitive(const MeshArrays& m, Primitive* out) {
 Status addMesh(Scene* scene, const MeshArrays& arrays, int* mesh_index) {
   return guarded("addMesh", [&]() -> Status {
     if (!scene) return Status::failure("addMesh: scene is null");
-    Status s = checkMaterial(*scene, arrays.material);
-    if (!s.ok()) return s;
     Mesh mesh;
     mesh.name = arrays.name ? arrays.name : "";
     mesh.primitives.emplace_back();
-    s = buildPrimitive(arrays, &mesh.primitives.back());
+    Status s = buildScenePrimitive(*scene, arrays, &mesh.primitives.back());
     if (!s.ok()) return s;
     scene->meshes.push_back(std::move(mesh));
     if (mesh_index) *mesh_index = int(scene->meshes.size()) - 1;
@@ -268,10 +279,8 @@ Status addPrimitive(Scene* scene, int mesh, const MeshArrays& arrays, int* primi
     if (mesh < 0 || mesh >= int(scene->meshes.size()))
       return Status::failure("addPrimitive: mesh " + std::to_string(mesh) + " does not exist (" +
                              std::to_string(scene->meshes.size()) + " meshes)");
-    Status s = checkMaterial(*scene, arrays.material);
-    if (!s.ok()) return s;
     Primitive p;
-    s = buildPrimitive(arrays, &p);
+    Status s = buildScenePrimitive(*scene, arrays, &p);
     if (!s.ok()) return s;
     std::vector<Primitive>& prims = scene->meshes[mesh].primitives;
     prims.push_back(std::move(p));
@@ -290,10 +299,8 @@ Status setPrimitive(Scene* scene, int mesh, int primitive, const MeshArrays& arr
     if (primitive < 0 || primitive >= int(prims.size()))
       return Status::failure("setPrimitive: mesh " + std::to_string(mesh) + " has no primitive " +
                              std::to_string(primitive) + " (" + std::to_string(prims.size()) + " primitives)");
-    Status s = checkMaterial(*scene, arrays.material);
-    if (!s.ok()) return s;
     Primitive p;
-    s = buildPrimitive(arrays, &p);
+    Status s = buildScenePrimitive(*scene, arrays, &p);
     if (!s.ok()) return s;
     prims[primitive] = std::move(p);
     return Status::success();

@@ -46,6 +46,7 @@ With no scene, renders the built-in demo scene.
   --samplers file|forced   forced = trilinear + REPEAT everywhere, the peer's default (file)
   --cull auto|back|none    auto = per material doubleSided (auto)
   --linear                 no sRGB conversion (texel bytes used as they are)
+  --normal-maps on|off     Phong shading with the materials' normal maps (on; the peer: off)
   --crease DEG             crease angle for generated normals (60; 180 = smooth)
   --path fast|reference    render path: binned SIMD tiles, or the naive scalar oracle (fast)
   --isa NAME               fast path instruction set: best|avx3_dl|avx3|avx2|sse4|ssse3|
@@ -232,6 +233,8 @@ void parseArgs(const std::vector<std::string>& args, bool job_line, Options* out
     else if (!std::strcmp(a, "--cull"))
       o.render.cull = parseChoice<CullMode>(value(), a, {{"auto", CullMode::kAuto}, {"back", CullMode::kBack}, {"none", CullMode::kNone}});
     else if (!std::strcmp(a, "--linear")) o.render.srgb = false;
+    else if (!std::strcmp(a, "--normal-maps"))
+      o.render.normal_maps = parseChoice<bool>(value(), a, {{"on", true}, {"off", false}});
     else if (!std::strcmp(a, "--crease")) {
       o.crease = parseFloat(value(), a);
       if (o.crease < 0 || o.crease > 180) throw UsageError{"--crease: expected 0..180 degrees"};

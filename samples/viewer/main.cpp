@@ -3,8 +3,9 @@
 // image, no copy -- and SDL puts that texture on screen.
 //
 //   mouse  left-drag orbits around the target, the wheel zooms
-//   keys   1/2/3 flat/gouraud/phong, F cycles the texture filter, I the instruction set,
-//          T the thread count (1, 2, all), R resets the camera, Esc or Q quits
+//   keys   1/2/3 flat/gouraud/phong, F cycles the texture filter, N toggles normal maps,
+//          I the instruction set, T the thread count (1, 2, all), R resets the camera,
+//          Esc or Q quits
 //   title  frame time, triangle counts and the current settings
 //
 // The first frame is exactly what `tessera-render SCENE` draws (same auto camera, same light
@@ -33,7 +34,7 @@ const char* kUsage =
     "  --frames N            render N frames, then exit (with --screenshot: save the last one)\n"
     "  --screenshot FILE     write the window's pixels after the last frame as an RGBA8 PNG\n"
     "Mouse: left-drag orbits, wheel zooms. Keys: 1/2/3 flat/gouraud/phong, F filter,\n"
-    "I instruction set, T threads (1, 2, all), R reset camera, Esc/Q quit.\n";
+    "N normal maps on/off, I instruction set, T threads (1, 2, all), R reset camera, Esc/Q quit.\n";
 
 // Orbit of the camera around its target, relative to the home (initial) camera.
 struct Orbit {
@@ -197,6 +198,7 @@ int main(int argc, char** argv) {
           case SDLK_2: options.shading = Shading::kGouraud; break;
           case SDLK_3: options.shading = Shading::kPhong; break;
           case SDLK_f: options.filter = FilterOverride((int(options.filter) + 1) % 4); break;  // file, nearest, bilinear, trilinear
+          case SDLK_n: options.normal_maps = !options.normal_maps; break;
           case SDLK_i:
             isa_index = (isa_index + 1) % int(isas.size());
             options.isa = isas[size_t(isa_index)];
@@ -247,10 +249,11 @@ int main(int argc, char** argv) {
     const char* shading[] = {"flat", "gouraud", "phong"};
     const char* filter[] = {"file", "nearest", "bilinear", "trilinear"};
     char title[256];
-    std::snprintf(title, sizeof title, "tessera-viewer - %s - %.2f ms - %llu triangles, %llu drawn - %s, filter %s, %s, %d thread%s",
+    std::snprintf(title, sizeof title,
+                  "tessera-viewer - %s - %.2f ms - %llu triangles, %llu drawn - %s, filter %s, normal maps %s, %s, %d thread%s",
                   title_name.c_str(), stats.milliseconds, (unsigned long long)stats.triangles_in,
                   (unsigned long long)stats.triangles_drawn, shading[int(options.shading)], filter[int(options.filter)],
-                  isaName(stats.isa), stats.threads, stats.threads == 1 ? "" : "s");
+                  options.normal_maps ? "on" : "off", isaName(stats.isa), stats.threads, stats.threads == 1 ? "" : "s");
     SDL_SetWindowTitle(window, title);
 
     // The screenshot reads the window back (before present, while the back buffer is valid).

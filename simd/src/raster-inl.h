@@ -67,10 +67,80 @@ struct FragmentPart {
         color{hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d)} {}
 };
 
-// D and S of the lanes: flat, Gouraud or Phong.
+// The lanes' uv (varying pair k) and LOD for texture `view` (fragmentTexel). quads_in_lanes:
+// as in ShadeSpan.
+template <class D, class Tri>
+HWY_INLINE void TextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at, const TextureView& view,
+                              int32_t k, hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                              bool quads_in_lanes, hn::Vec<D>* u_out, hn::Vec<D>* v_out,
+                              hn::Vec<hn::RebindToSigned<D>>* lod8_out) {
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
+  const VF u = at.varying(d, tri, size_t(k)), v = at.varying(d, tri, size_t(k + 1));
+  // The LOD, from the uv at the quad's corners, unless the sampler reads none: no mipmaps,
+  // and the same filter for magnification and minification.
+  const SamplerState& sampler = view.sampler;
+  VI lod8 = hn::Zero(di);
+  if (sampler.mip != MipMode::kNone || sampler.mag_linear != sampler.min_linear) {
+    VF q00[2], q10[2], q01[2];
+    if constexpr (BlockShape<D>::kHoldsQuads) {
+      if (quads_in_lanes) {
+        VI quad[3];
+        QuadLanes(d, quad);
+        VF* q[3] = {q00, q10, q01};
+        for (int j = 0; j < 3; ++j) {
+          const auto from = hn::IndicesFromVec(d, quad[j]);
+          q[j][0] = hn::TableLookupLanes(u, from);
+          q[j][1] = hn::TableLookupLanes(v, from);
+        }
+      }
+    }
+    if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
+      const VI one = hn::Set(di, 1);
+      const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
+      QuadUv(d, tri, k, qx, qy, q00);
+      QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
+      QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
+    }
+    const TexLevel& base = view.levels[0];
+    lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]), hn::Sub(q01[0], q00[0]),
+                     hn::Sub(q01[1], q00[1]), base.width, base.height);
+  }
+  *u_out = u;
+  *v_out = v;
+  *lod8_out = lod8;
+}
+
+// Normal-mapped draws: the unit normals n of the lanes in `pass` perturbed by the map
+// (perturbNormal). Out of line: inlined, its second fetch made every draw's resolve larger
+// (one thread, draws without maps: sphere 64 and Duck 2 % slower).
+template <class D, class Tri>
+HWY_NOINLINE void MappedNormal(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
+                               hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                               hn::Mask<D> pass, bool quads_in_lanes, hn::Vec<D> n[3]) {
+  TESSERA_TAGS(D);
+  using VF = hn::Vec<D>;
+  const TextureView& map = *p.normal_texture;
+  VF u, v;
+  hn::Vec<decltype(di)> lod8;
+  TextureCoords(d, tri, at, map, p.normal_uv_varying, px, py, quads_in_lanes, &u, &v, &lod8);
+  hn::Vec<decltype(du)> texel[4];
+  SampleTexture<3>(d, map, TexelDecode(map), u, v, lod8, pass, texel);
+  const VF m[3] = {Unorm16ToFloat(d, texel[0]), Unorm16ToFloat(d, texel[1]), Unorm16ToFloat(d, texel[2])};
+  VF tangent[4];
+  for (int c = 0; c < 4; ++c) tangent[c] = at.varying(d, tri, size_t(kTangent + c));
+  const VF geometric[3] = {n[0], n[1], n[2]};
+  PerturbNormal(d, geometric, tangent, m, p.normal_scale, n);
+}
+
+// D and S of the lanes in `pass` at pixels (px, py): flat, Gouraud or Phong. quads_in_lanes:
+// as in ShadeSpan.
 template <class D, class Tri>
 HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
-                              const PowOf& pow, FragmentPart<D>* f) {
+                              const PowOf& pow, hn::Vec<hn::RebindToSigned<D>> px,
+                              hn::Vec<hn::RebindToSigned<D>> py, hn::Mask<D> pass, bool quads_in_lanes,
+                              FragmentPart<D>* f) {
   using VF = hn::Vec<D>;
   using MF = hn::Mask<D>;
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
@@ -103,6 +173,7 @@ HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at
       const VF pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
       VF n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
       Normalize3(d, n);
+      if (p.normal_texture) MappedNormal(d, tri, at, p, px, py, pass, quads_in_lanes, n);
       if (p.flip_back_normals) {
         const MF back = tri.backFacing(d);
         for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
@@ -113,52 +184,14 @@ HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at
   }
 }
 
-// The lanes' uv and LOD (textured draws) and vertex colours (kChannels of them). quads_in_lanes:
-// as in ShadeSpan.
+// The lanes' uv and LOD (textured draws) and vertex colours (kChannels of them).
+// quads_in_lanes: as in ShadeSpan.
 template <size_t kChannels, class D, class Tri>
 HWY_INLINE void FragmentInputs(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
                                hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                bool quads_in_lanes, FragmentPart<D>* f) {
-  TESSERA_TAGS(D);
-  using VF = hn::Vec<D>;
-  using VI = hn::Vec<hn::RebindToSigned<D>>;
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
-  if (p.texture) {
-    const int32_t k = p.uv_varying;
-    const VF u = varying(k), v = varying(k + 1);
-    // The LOD, from the uv at the quad's corners, unless the sampler reads none: no mipmaps,
-    // and the same filter for magnification and minification.
-    const SamplerState& sampler = p.texture->sampler;
-    VI lod8 = hn::Zero(di);
-    if (sampler.mip != MipMode::kNone || sampler.mag_linear != sampler.min_linear) {
-      VF q00[2], q10[2], q01[2];
-      if constexpr (BlockShape<D>::kHoldsQuads) {
-        if (quads_in_lanes) {
-          VI quad[3];
-          QuadLanes(d, quad);
-          VF* q[3] = {q00, q10, q01};
-          for (int j = 0; j < 3; ++j) {
-            const auto from = hn::IndicesFromVec(d, quad[j]);
-            q[j][0] = hn::TableLookupLanes(u, from);
-            q[j][1] = hn::TableLookupLanes(v, from);
-          }
-        }
-      }
-      if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
-        const VI one = hn::Set(di, 1);
-        const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
-        QuadUv(d, tri, k, qx, qy, q00);
-        QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
-        QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
-      }
-      const TexLevel& base = p.texture->levels[0];
-      lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]), hn::Sub(q01[0], q00[0]),
-                       hn::Sub(q01[1], q00[1]), base.width, base.height);
-    }
-    f->u = u;
-    f->v = v;
-    f->lod8 = lod8;
-  }
+  if (p.texture) TextureCoords(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
   if (p.has_color)
     for (size_t c = 0; c < kChannels; ++c) f->color[c] = varying(kColor + int(c));
 }
@@ -222,14 +255,14 @@ HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const
   const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
   FragmentPart<D> f(d);
   FragmentInputs<kAlbedo>(d, tri, at, p, px, py, quads_in_lanes, &f);
-  if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
+  if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, px, py, pass, quads_in_lanes, &f);
   hn::Vec<D> albedo[4];
   FragmentAlbedo<kAlbedo>(d, p, f, pass, albedo);
   hn::Mask<D> keep = pass;
   if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kMask)
     keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);
   if (hn::AllFalse(d, keep)) return keep;
-  if constexpr (!kOpaqueOnly) FragmentLight(d, tri, at, p, pow, &f);
+  if constexpr (!kOpaqueOnly) FragmentLight(d, tri, at, p, pow, px, py, keep, quads_in_lanes, &f);
   *rgba = FragmentColor<kOpaqueOnly>(d, p, f, albedo, dst);
   return keep;
 }

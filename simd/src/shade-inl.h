@@ -32,6 +32,22 @@ HWY_INLINE void Normalize3(D d, V v[3]) {
   for (int i = 0; i < 3; ++i) v[i] = hn::Mul(v[i], inv);
 }
 
+// perturbNormal() of shade.h per lane.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void PerturbNormal(D d, const V n[3], const V tangent[4], const V m[3], float scale, V out[3]) {
+  V t[3] = {tangent[0], tangent[1], tangent[2]};
+  Normalize3(d, t);
+  V b[3] = {hn::Sub(hn::Mul(n[1], t[2]), hn::Mul(n[2], t[1])), hn::Sub(hn::Mul(n[2], t[0]), hn::Mul(n[0], t[2])),
+            hn::Sub(hn::Mul(n[0], t[1]), hn::Mul(n[1], t[0]))};
+  const auto flip = hn::Lt(tangent[3], hn::Zero(d));
+  for (V& c : b) c = hn::IfThenElse(flip, hn::Neg(c), c);
+  const V two = hn::Set(d, 2.0f), one = hn::Set(d, 1.0f), k = hn::Set(d, scale);
+  const V x = hn::Mul(hn::Sub(hn::Mul(m[0], two), one), k), y = hn::Mul(hn::Sub(hn::Mul(m[1], two), one), k);
+  const V z = hn::Sub(hn::Mul(m[2], two), one);
+  for (int c = 0; c < 3; ++c) out[c] = hn::Add(hn::Add(hn::Mul(t[c], x), hn::Mul(b[c], y)), hn::Mul(n[c], z));
+  Normalize3(d, out);
+}
+
 // D and S (RGB) at positions p with unit normals n: phongLight() of shade.h per lane. pow is
 // PowOf(lp.shininess), made by the caller once for many vectors (its cutoff is a division
 // and a scalar exp2: made per vector, they were 6 % of a textured frame's resolve).

@@ -5,8 +5,9 @@
 // TRIANGLE_STRIP and TRIANGLE_FAN (points and lines are skipped with a warning); u8/u16/u32
 // or no indices; interleaved buffers; normalized integer attributes; POSITION, NORMAL,
 // TANGENT, TEXCOORD_0/1, COLOR_0; baseColorFactor / baseColorTexture with its sampler,
-// doubleSided, alphaMode / alphaCutoff, normalTexture. Primitives without normals get
-// generateNormals() with the crease angle of the options.
+// doubleSided, alphaMode / alphaCutoff, normalTexture with its scale. Primitives without
+// normals get generateNormals() with the crease angle of the options; normal-mapped ones
+// without TANGENT get generateTangents().
 // What is not: cameras, lights (KHR_lights_punctual), animation, skins, morph targets.
 // A file that requires an extension tessera does not implement fails, naming it.
 #pragma once

@@ -81,6 +81,11 @@ struct RenderOptions {
   // sRGB-correct colour: sRGB textures decoded to linear, lighting in linear, output encoded
   // to sRGB. false: no conversion anywhere (texel bytes / 255 used as they are).
   bool srgb = true;
+  // Phong shading perturbs the normal by the material's normal map (Material::normal_texture)
+  // where the primitive has tangents and the map's texcoord set. Flat and Gouraud shading
+  // have no per-pixel normal to perturb, and false ignores the maps (the llvmpipe peer's
+  // rule).
+  bool normal_maps = true;
   PhongParams phong;
   RenderPath path = RenderPath::kFast;
   Isa isa = Isa::kBest;

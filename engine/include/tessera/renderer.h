@@ -96,6 +96,7 @@ struct FrameSettings {
   bool force_repeat_trilinear = false;  // REPEAT + trilinear on every texture (the peer's default)
   bool srgb = true;                     // sRGB-correct colour; false: no conversion at all
   PhongParams phong;                    // ka, kd, ks, shininess
+  bool normal_maps = true;              // Phong shading applies normal maps (RenderOptions)
 };
 
 // Renders Scenes into framebuffers the caller owns, reusing its scratch memory (tiles,
@@ -166,7 +167,8 @@ struct MeshArrays {
   VertexArray positions;    // 3 floats per vertex (object space); required
   VertexArray normals;      // 3 floats; null: generated (generateNormals, crease_degrees) —
                             // which may split vertices on hard edges
-  VertexArray tangents;     // 4 floats (xyz, handedness w); optional
+  VertexArray tangents;     // 4 floats (xyz, handedness w); null: generated (generateTangents)
+                            // when the material has a normal map
   VertexArray uv0, uv1;     // 2 floats; optional
   VertexArray colors;       // 4 floats, linear RGBA; optional
   // 3 per triangle, each < vertex_count. Null: the vertices in order (vertex_count must then

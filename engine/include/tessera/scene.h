@@ -84,8 +84,10 @@ struct Material {
   std::string name;
   glm::vec4 base_color{1.0f};  // linear RGBA factor
   TextureRef base_color_texture;
-  TextureRef normal_texture;    // loaded, not yet used for shading
-  float normal_scale = 1.0f;
+  // Tangent-space normal map (linear RGB; glTF's convention: +x along u, +y up the image).
+  // Perturbs Phong shading's normal on primitives with tangents (generateTangents).
+  TextureRef normal_texture;
+  float normal_scale = 1.0f;    // scales the map's x and y
   bool double_sided = false;    // false: back faces are culled (CullMode::kAuto)
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha_cutoff = 0.5f;    // kMask: fragments with alpha < cutoff are discarded
@@ -95,7 +97,7 @@ struct Material {
 struct Primitive {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;    // empty: generateNormals() fills them (gltf.h does)
-  std::vector<glm::vec4> tangents;   // xyz + handedness w
+  std::vector<glm::vec4> tangents;   // xyz + handedness w (normal maps; see generateTangents)
   std::vector<glm::vec2> uv0, uv1;
   std::vector<glm::vec4> colors;     // linear RGBA vertex colours
   std::vector<uint32_t> indices;     // 3 per triangle
@@ -158,6 +160,15 @@ TESSERA_API Camera frameScene(const Scene& scene, float fovy_degrees = 45.0f);
 // vertices on a hard edge are split (one copy per smooth group). 180 = fully smooth.
 // Attributes of split vertices are copied. Degenerate faces contribute nothing.
 TESSERA_API void generateNormals(Primitive& prim, float crease_degrees = 60.0f);
+
+// Vertex tangents for normal mapping (Primitive::tangents, replaced) from the texture
+// coordinates of set `texcoord` (0: uv0, 1: uv1) and the normals: per vertex, the direction
+// in which u grows, orthogonal to the normal, and the handedness of the uv mapping (w = -1
+// where it is mirrored). Lengyel's method, not glTF's MikkTSpace: the same frames on smooth,
+// unmirrored uv charts. Returns false (tangents untouched) when the primitive lacks normals or
+// that uv set. The glTF loader and addMesh / addPrimitive / setPrimitive call it for primitives
+// whose material has a normal map and which have no tangents.
+TESSERA_API bool generateTangents(Primitive& prim, int texcoord = 0);
 
 // Built-in scenes (made in code, no files needed).
 // The default demo: textured and untextured objects on a ground plane, two lights, hard and

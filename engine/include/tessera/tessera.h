@@ -183,6 +183,7 @@ typedef struct tessera_frame_settings {
   int32_t force_repeat_trilinear; /* 0; 1: REPEAT + trilinear everywhere (the peer's default) */
   int32_t srgb;                   /* 1: sRGB-correct colour; 0: no conversion at all */
   float ka, kd, ks, shininess;    /* Phong coefficients: 0.1, 0.8, 0.5, 32 */
+  int32_t normal_maps;            /* 1: Phong shading applies materials' normal maps; 0: ignored */
 } tessera_frame_settings;
 
 /* A framebuffer in the caller's memory; the renderer writes every pixel of it. */
@@ -306,6 +307,11 @@ typedef struct tessera_material_desc {
   int32_t alpha_mode;         /* TESSERA_ALPHA_OPAQUE */
   float alpha_cutoff;         /* 0.5 (TESSERA_ALPHA_MASK) */
   const char* name;           /* NULL or a name */
+  int32_t normal_texture;     /* -1 (none) or an added texture (linear, srgb 0): tangent-space
+                                 normal map, read with the sampler fields above; meshes added
+                                 later without tangents get generated ones */
+  int32_t normal_texcoord;    /* 0: uv0, 1: uv1 */
+  float normal_scale;         /* 1: scales the map's x and y */
 } tessera_material_desc;
 
 typedef struct tessera_texture_desc {
@@ -433,6 +439,7 @@ static inline void tessera_frame_settings_init(tessera_frame_settings* s) {
   s->kd = 0.8f;
   s->ks = 0.5f;
   s->shininess = 32.0f;
+  s->normal_maps = 1;
 }
 
 static inline void tessera_framebuffer_init(tessera_framebuffer* fb) {
@@ -476,6 +483,8 @@ static inline void tessera_material_desc_init(tessera_material_desc* m) {
   m->mip_filter = TESSERA_MIP_LINEAR;
   m->alpha_mode = TESSERA_ALPHA_OPAQUE;
   m->alpha_cutoff = 0.5f;
+  m->normal_texture = -1;
+  m->normal_scale = 1.0f;
 }
 
 static inline void tessera_texture_desc_init(tessera_texture_desc* t) {

@@ -4,7 +4,8 @@
 //   interp    : 1/w plane, one division, every varying/w plane times w
 //   texture   : uv at the 2x2 quad's pixels -> derivatives -> LOD -> filtered texel
 //   albedo    : base colour factor * texel * vertex colour; alpha test
-//   lighting  : D and S from the face (flat), the vertices (Gouraud) or the pixel (Phong)
+//   lighting  : D and S from the face (flat), the vertices (Gouraud) or the pixel (Phong,
+//               its normal perturbed by the normal map when the draw has one)
 //   colour    : Ia*ka*albedo + albedo*D + S, blend, encode to 8 bits
 // Does not allocate.
 #pragma once
@@ -58,6 +59,21 @@ inline void fragmentUv(const TriangleSetup& t, int32_t k, int32_t px, int32_t py
   uv[1] = evalPlane(t.attr[k + 1], dx, dy) * w;
 }
 
+// The filtered texel of `view` at pixel (px, py), uv varying pair k: the LOD from the uv at
+// the pixel's 2x2 quad.
+inline Texel16 fragmentTexel(const TriangleSetup& t, const TextureView& view, int32_t k, int32_t px, int32_t py) {
+  float uv[2], q00[2], q10[2], q01[2];
+  fragmentUv(t, k, px, py, uv);
+  const int32_t qx = px & ~1, qy = py & ~1;
+  fragmentUv(t, k, qx, qy, q00);
+  fragmentUv(t, k, qx + 1, qy, q10);
+  fragmentUv(t, k, qx, qy + 1, q01);
+  const TexLevel& base = view.levels[0];
+  const int32_t lod8 = lodFixed8(q10[0] - q00[0], q10[1] - q00[1], q01[0] - q00[0], q01[1] - q00[1],
+                                 base.width, base.height);
+  return sampleTexture(view, uv[0], uv[1], lod8);
+}
+
 // Shades pixel (px, py) of triangle t over the current colour `dst` (RGBA8, R low byte).
 // Returns false when the alpha test discards the fragment; else *out is the new colour.
 inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t px, int32_t py,
@@ -68,17 +84,7 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
 
   float albedo[4] = {p.base_color[0], p.base_color[1], p.base_color[2], p.base_color[3]};
   if (p.texture) {
-    const int32_t k = p.uv_varying;
-    const float u = varying(k), v = varying(k + 1);
-    float q00[2], q10[2], q01[2];
-    const int32_t qx = px & ~1, qy = py & ~1;
-    fragmentUv(t, k, qx, qy, q00);
-    fragmentUv(t, k, qx + 1, qy, q10);
-    fragmentUv(t, k, qx, qy + 1, q01);
-    const TexLevel& base = p.texture->levels[0];
-    const int32_t lod8 = lodFixed8(q10[0] - q00[0], q10[1] - q00[1], q01[0] - q00[0],
-                                   q01[1] - q00[1], base.width, base.height);
-    const Texel16 texel = sampleTexture(*p.texture, u, v, lod8);
+    const Texel16 texel = fragmentTexel(t, *p.texture, p.uv_varying, px, py);
     for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * unorm16ToFloat(texel.c[c]);
   }
   if (p.has_color)
@@ -99,6 +105,14 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
       const float pos[3] = {varying(kWorldPos), varying(kWorldPos + 1), varying(kWorldPos + 2)};
       float n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
       normalize3(n);
+      if (p.normal_texture) {
+        const Texel16 texel = fragmentTexel(t, *p.normal_texture, p.normal_uv_varying, px, py);
+        const float m[3] = {unorm16ToFloat(texel.c[0]), unorm16ToFloat(texel.c[1]), unorm16ToFloat(texel.c[2])};
+        const float tangent[4] = {varying(kTangent), varying(kTangent + 1), varying(kTangent + 2),
+                                  varying(kTangent + 3)};
+        const float geometric[3] = {n[0], n[1], n[2]};
+        perturbNormal(geometric, tangent, m, p.normal_scale, n);
+      }
       if (t.back_facing && p.flip_back_normals)
         for (float& c : n) c = -c;
       phongLight(*p.lighting, pos, n, d, s);

@@ -22,6 +22,9 @@ enum Varying : int {
   kColor = 10,         // 4: vertex colour RGBA
   kGouraudFront = 14,  // 6: D (RGB), S (RGB) lit with the normal
   kGouraudBack = 20,   // 6: D, S lit with the flipped normal (double-sided materials)
+  // 4: world tangent xyz and handedness (normal-mapped draws, Phong shading only: it shares
+  // the Gouraud slots, which only Gouraud shading reads)
+  kTangent = kGouraudFront,
   kVaryingCount = 26,
 };
 
@@ -75,6 +78,10 @@ struct DrawParams {
   const LightingParams* lighting = nullptr;
   const TextureView* texture = nullptr;  // null: untextured
   int32_t uv_varying = kUv0;
+  // Phong shading's normal map (perturbNormal, shade.h), null: none; its uv and its x/y scale.
+  const TextureView* normal_texture = nullptr;
+  int32_t normal_uv_varying = kUv0;
+  float normal_scale = 1.0f;
 };
 
 inline constexpr uint32_t kNoRecord = 0xFFFFFFFFu;

@@ -44,6 +44,24 @@ inline void normalize3(float v[3]) {
   v[2] = v[2] * inv;
 }
 
+// Normal mapping (glTF's tangent space, as Khronos' sample viewer): the shading normal from
+// unit geometric normal n, the interpolated tangent (xyz, handedness w: the bitangent is
+// cross(n, t), negated when w < 0) and the normal map's texel m (RGB in [0, 1], each
+// 2m - 1; x and y times scale):
+//   t = normalize(tangent.xyz), b = +-cross(n, t),  out = normalize((t x + b y) + n z)
+// (the texel's own normalization would change only out's length, which is normalised).
+inline void perturbNormal(const float n[3], const float tangent[4], const float m[3], float scale,
+                          float out[3]) {
+  float t[3] = {tangent[0], tangent[1], tangent[2]};
+  normalize3(t);
+  float b[3] = {n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]};
+  if (tangent[3] < 0.0f)
+    for (float& c : b) c = -c;
+  const float x = (m[0] * 2.0f - 1.0f) * scale, y = (m[1] * 2.0f - 1.0f) * scale, z = m[2] * 2.0f - 1.0f;
+  for (int c = 0; c < 3; ++c) out[c] = (t[c] * x + b[c] * y) + n[c] * z;
+  normalize3(out);
+}
+
 // D and S (RGB) at world position p with unit normal n.
 inline void phongLight(const LightingParams& lp, const float p[3], const float n[3], float d_out[3],
                        float s_out[3]) {
