@@ -6,6 +6,7 @@ add_library(tessera_engine STATIC
   src/image_io.cpp
   src/normals.cpp
   src/tangents.cpp
+  src/texcoords.cpp
   src/procedural.cpp
   src/reference_renderer.cpp
   src/render.cpp

@@ -688,20 +688,41 @@ static void testVersion(void) {
   CHECK(strcmp(tessera_status_name((tessera_status)77), "unknown status") == 0);
 }
 
+/* A linear (not sRGB) RGBA8 texture of w x h texels; returns its index. */
+static int32_t addLinearTexture(tessera_scene* s, const uint8_t* pixels, int32_t w, int32_t h) {
+  tessera_texture_desc td;
+  tessera_texture_desc_init(&td);
+  td.pixels = pixels;
+  td.width = w;
+  td.height = h;
+  td.srgb = 0;
+  td.mips_in_linear_light = 0;
+  int32_t tex = -1;
+  CHECK_OK(tessera_scene_add_texture(s, &td, &tex));
+  return tex;
+}
+
+/* The mesh desc of the quad [-0.5, 0.5]^2 at z = 0 (two triangles) with `material`. */
+static tessera_mesh_desc quadDesc(int32_t material) {
+  static const float quad[] = {-0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0};
+  static const uint32_t idx[] = {0, 1, 2, 0, 2, 3};
+  tessera_mesh_desc m;
+  tessera_mesh_desc_init(&m);
+  m.vertex_count = 4;
+  m.positions = quad;
+  m.indices = idx;
+  m.index_count = 6;
+  m.material = material;
+  return m;
+}
+
 /* ---- A normal map through the C ABI: a quad with uv (u along +x, v down: the image's up is
  * +y) and no tangents, whose material's 1x1 map tilts the normal along u; one directional
  * light along +z gives N.L = the tilted normal's z. normal_maps = 0 ignores the map. */
 static void testNormalMap(tessera_renderer* r) {
   tessera_scene* s = newScene();
   const uint8_t texel[4] = {230, 128, 200, 255};
-  tessera_texture_desc td;
-  tessera_texture_desc_init(&td);
-  td.pixels = texel;
-  td.width = td.height = 1;
-  td.srgb = 0;
-  td.mips_in_linear_light = 0;
-  int32_t tex = -1;
-  CHECK_OK(tessera_scene_add_texture(s, &td, &tex));
+  const int32_t tex = addLinearTexture(s, texel, 1, 1);
   const float albedo[4] = {0.5f, 0.25f, 0.75f, 1.0f};
   tessera_material_desc md;
   tessera_material_desc_init(&md);
@@ -709,19 +730,11 @@ static void testNormalMap(tessera_renderer* r) {
   md.normal_texture = tex;
   int32_t material = -1;
   CHECK_OK(tessera_scene_add_material(s, &md, &material));
-  const float quad[] = {-0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0};
   const float uv[] = {0, 1, 1, 1, 1, 0, 0, 0};
   const float up[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-  const uint32_t idx[] = {0, 1, 2, 0, 2, 3};
-  tessera_mesh_desc m;
-  tessera_mesh_desc_init(&m);
-  m.vertex_count = 4;
-  m.positions = quad;
+  tessera_mesh_desc m = quadDesc(material);
   m.normals = up;
   m.uv0 = uv;
-  m.indices = idx;
-  m.index_count = 6;
-  m.material = material;
   int32_t mesh = -1;
   CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
   CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
@@ -753,6 +766,53 @@ static void testNormalMap(tessera_renderer* r) {
   tessera_scene_destroy(s);
 }
 
+/* ---- Generated uv through the C ABI: the quad [-0.5, 0.5]^2 without uv, planar mapping
+ * (fitted: x to u, y up the image), a 2x2 texture sampled nearest: each quarter of the quad
+ * shows its texel (red, green / blue, white from the top left). */
+static void testGeneratedUv(tessera_renderer* r) {
+  tessera_scene* s = newScene();
+  const uint8_t texels[16] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  const int32_t tex = addLinearTexture(s, texels, 2, 2);
+  tessera_material_desc md;
+  tessera_material_desc_init(&md);
+  md.base_color_texture = tex;
+  md.mag_linear = md.min_linear = 0;
+  md.mip_filter = TESSERA_MIP_NONE;
+  int32_t material = -1;
+  CHECK_OK(tessera_scene_add_material(s, &md, &material));
+  tessera_mesh_desc m = quadDesc(material);
+  m.uv0_mapping = TESSERA_UV_PLANAR;
+  int32_t mesh = -1;
+  CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
+  CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
+  addDirectional(s, 0, 0, 1, 1.0f);
+  tessera_frame_settings fs;
+  tessera_frame_settings_init(&fs);
+  fs.srgb = 0;
+  fs.ks = 0.0f;
+  const tessera_camera cam = orthoCamera();
+  tessera_framebuffer fb = frame();
+  CHECK_OK(tessera_render(r, s, &cam, &fs, &fb));
+  int bad = 0;
+  for (int py = 4; py < 12; ++py)
+    for (int px = 4; px < 12; ++px) {
+      const uint8_t* texel = texels + 4 * ((py >= 8) * 2 + (px >= 8));
+      const uint8_t* p = pixel(px, py);
+      for (int c = 0; c < 3; ++c)
+        if ((p[c] != 0) != (texel[c] != 0) && bad++ < 3)
+          fprintf(stderr, "generated uv: pixel (%d,%d) = %d %d %d, want the texel %d %d %d\n", px, py, p[0], p[1],
+                  p[2], texel[0], texel[1], texel[2]);
+    }
+  CHECK_EQ_INT(bad, 0);
+  m.uv0_mapping = 7;
+  CHECK_FAILS(tessera_scene_add_mesh(s, &m, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "uv0_mapping 7 is not a TESSERA_UV_*");
+  m.uv0_mapping = TESSERA_UV_SPHERICAL;
+  const float uv[8] = {0};
+  m.uv0 = uv;
+  CHECK_FAILS(tessera_scene_add_mesh(s, &m, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "uv0 is given and uv0_mapping generates it");
+  tessera_scene_destroy(s);
+}
+
 int main(void) {
   testVersion();
   const char* paths[] = {"fast", "reference"};
@@ -769,6 +829,7 @@ int main(void) {
     testDiffuseQuad(r);
     testSpecularTriangle(r);
     testNormalMap(r);
+    testGeneratedUv(r);
     testStructSizes(r);
     testFrameMemory(r);
     tessera_renderer_destroy(r);

@@ -37,6 +37,9 @@ expect 0 "" -- --sphere 8 --width 32 --height 32 --isa "$lowest" --tile 8 -o "$t
 expect 0 "" -- --sphere 8 --width 32 --height 32 --path reference -o "$tmp/r.png"
 cmp -s "$tmp/s.png" "$tmp/r.png" || { echo "FAIL: fast ($lowest) and reference PNGs differ"; fail=1; }
 expect 1 "cannot write PNG" -- --sphere 8 --width 8 --height 8 -o "$tmp/no/such/dir/x.png"
+expect 2 "expected planar|cylindrical|spherical" -- --uv-map conical -o "$tmp/x.png"
+expect 0 "" -- --sphere 8 --width 32 --height 32 --path reference --uv-map planar -o "$tmp/planar.png"
+cmp -s "$tmp/planar.png" "$tmp/r.png" && { echo "FAIL: --uv-map planar changed nothing"; fail=1; }
 out=$("$bin" --sphere 8 --width 32 --height 32 --frames 2)
 grep -q '"ms_per_frame_median"' <<<"$out" && grep -q '"triangles":112' <<<"$out" \
   || { echo "FAIL: --frames JSON: $out"; fail=1; }

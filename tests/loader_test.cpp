@@ -708,6 +708,91 @@ TEST(GenerateNormals, LargeMeshIsFast) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Generated texture coordinates
+
+// A closed ring of `segments` quads around the y axis (radius 1, y in [-1, 1]), with a pole
+// vertex above and below joined by fans: the cylinder's and sphere's seam and poles.
+Primitive ringWithPoles(int segments) {
+  Primitive p;
+  for (int i = 0; i < segments; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * i / segments;
+    for (float y : {-1.0f, 1.0f}) p.positions.push_back(glm::vec3(float(std::sin(a)), y, float(std::cos(a))));
+  }
+  const uint32_t top = uint32_t(p.positions.size()), bottom = top + 1;
+  p.positions.push_back(glm::vec3(0, 2, 0));
+  p.positions.push_back(glm::vec3(0, -2, 0));
+  for (int i = 0; i < segments; ++i) {
+    const uint32_t a = 2 * i, b = 2 * ((i + 1) % segments);  // bottom rim vertices; +1: top
+    for (uint32_t k : {a, b, b + 1, a, b + 1, a + 1, a + 1, b + 1, top, b, a, bottom}) p.indices.push_back(k);
+  }
+  return p;
+}
+
+TEST(GenerateUvs, PlanarIsTheFittedSquare) {
+  Primitive p;
+  p.positions = {{2, 1, 0}, {6, 1, 5}, {6, 3, -5}, {2, 3, 1}};
+  p.indices = {0, 1, 2, 0, 2, 3};
+  generateUvs(p, UvMapping::kPlanar, uvMapFitting(p, UvMapping::kPlanar), 0);
+  ASSERT_EQ(p.uv0.size(), 4u);  // no seam: nothing copied
+  EXPECT_EQ(p.uv0[0], glm::vec2(0, 1));  // x low, y low: the image's bottom left
+  EXPECT_EQ(p.uv0[1], glm::vec2(1, 1));
+  EXPECT_EQ(p.uv0[2], glm::vec2(1, 0));
+  EXPECT_EQ(p.uv0[3], glm::vec2(0, 0));
+}
+
+TEST(GenerateUvs, AnglesMatchTheirClosedForm) {
+  // Points around the y axis at known angles and heights: u = atan2(x, z) / 2pi + 1/2 and,
+  // spherical, v = polar angle / pi, to float precision.
+  Primitive p;
+  std::vector<double> az, polar;
+  for (int i = 0; i < 97; ++i) {
+    const double a = -3.1 + 6.2 * i / 96.0, t = 0.02 + 3.1 * i / 96.0;
+    az.push_back(a);
+    polar.push_back(t);
+    p.positions.push_back(glm::vec3(float(std::sin(t) * std::sin(a)), float(std::cos(t)), float(std::sin(t) * std::cos(a))));
+  }
+  for (UvMapping m : {UvMapping::kCylindrical, UvMapping::kSpherical}) {
+    Primitive q = p;  // no triangles: each vertex's own uv
+    generateUvs(q, m, glm::mat4(1.0f), 1);
+    ASSERT_EQ(q.uv1.size(), p.positions.size());
+    for (size_t i = 0; i < az.size(); ++i) {
+      const glm::dvec3 v(p.positions[i]);
+      EXPECT_NEAR(q.uv1[i].x, std::atan2(v.x, v.z) / (2 * 3.14159265358979323846) + 0.5, 2e-7) << i;
+      const double want_v = m == UvMapping::kCylindrical ? (1.0 - v.y) / 2
+                                                         : std::atan2(std::hypot(v.x, v.z), v.y) / 3.14159265358979323846;
+      EXPECT_NEAR(q.uv1[i].y, want_v, 2e-7) << i;
+    }
+    EXPECT_TRUE(q.uv0.empty());
+  }
+}
+
+TEST(GenerateUvs, SeamAndPolesStayOutOfTheTriangles) {
+  const int segments = 24;
+  const Primitive ring = ringWithPoles(segments);
+  for (UvMapping m : {UvMapping::kCylindrical, UvMapping::kSpherical}) {
+    Primitive p = ring;
+    p.normals.assign(p.positions.size(), glm::vec3(0, 1, 0));
+    generateUvs(p, m, glm::mat4(1.0f), 0);
+    ASSERT_EQ(p.uv0.size(), p.positions.size());
+    ASSERT_EQ(p.normals.size(), p.positions.size());
+    ASSERT_EQ(p.indices.size(), ring.indices.size());
+    for (size_t c = 0; c < p.indices.size(); ++c)  // the same corners, perhaps other copies
+      ASSERT_EQ(p.positions[p.indices[c]], ring.positions[ring.indices[c]]) << c;
+    double widest = 0;
+    for (size_t f = 0; f < p.indices.size(); f += 3) {
+      float lo = 9, hi = -9;
+      for (int k = 0; k < 3; ++k) lo = std::min(lo, p.uv0[p.indices[f + k]].x), hi = std::max(hi, p.uv0[p.indices[f + k]].x);
+      widest = std::max(widest, double(hi - lo));
+    }
+    // Each triangle spans one segment (plus a pole's mean, within it).
+    EXPECT_LE(widest, 1.0 / segments + 1e-6);
+    // The seam's rim vertices (u = 0 there) and the poles (one per fan triangle) were copied.
+    EXPECT_EQ(p.positions.size(), ring.positions.size() + 2 + 2 * (segments - 1));
+  }
+}
+
+
+// ---------------------------------------------------------------------------------------------
 // Bounds
 
 TEST(SceneBounds, Instances) {

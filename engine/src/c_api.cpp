@@ -267,6 +267,14 @@ tessera_status toMeshArrays(const char* fn, const tessera_mesh_desc* in, tessera
   out->material = m.material;
   out->crease_degrees = m.crease_degrees;
   out->name = m.name;
+  if (!inRange(m.uv0_mapping, 0, 3))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: uv0_mapping %d is not a TESSERA_UV_*", fn, m.uv0_mapping);
+  if (m.uv0_mapping != TESSERA_UV_GIVEN && m.uv0)
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: uv0 is given and uv0_mapping generates it", fn);
+  out->uv0_generated = m.uv0_mapping != TESSERA_UV_GIVEN;
+  const tessera::UvMapping mappings[] = {tessera::UvMapping::kPlanar, tessera::UvMapping::kPlanar,
+                                         tessera::UvMapping::kCylindrical, tessera::UvMapping::kSpherical};
+  out->uv0_mapping = mappings[m.uv0_mapping];
   return TESSERA_OK;
 }
 

@@ -254,6 +254,10 @@ Status buildPrimitive(const MeshArrays& m, Primitive* out) {
     }
     p.material = m.material;
     if (p.normals.empty()) generateNormals(p, m.crease_degrees);
+    if (m.uv0_generated) {
+      if (m.uv0.data) return Status::failure("mesh arrays: uv0 is given and uv0_generated is set");
+      generateUvs(p, m.uv0_mapping, uvMapFitting(p, m.uv0_mapping), 0);
+    }
     *out = std::move(p);
     return Status::success();
   });

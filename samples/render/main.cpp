@@ -48,6 +48,9 @@ With no scene, renders the built-in demo scene.
   --linear                 no sRGB conversion (texel bytes used as they are)
   --normal-maps on|off     Phong shading with the materials' normal maps (on; the peer: off)
   --crease DEG             crease angle for generated normals (60; 180 = smooth)
+  --uv-map planar|cylindrical|spherical
+                           replace every primitive's uv0 by generated coordinates fitted
+                           to its bounding box (generateUvs); off by default
   --path fast|reference    render path: binned SIMD tiles, or the naive scalar oracle (fast)
   --isa NAME               fast path instruction set: best|avx3_dl|avx3|avx2|sse4|ssse3|
                            scalar|emu128 (best); one this CPU or build lacks is an error
@@ -96,6 +99,7 @@ struct Options {
   bool has_attenuation = false;
   glm::vec3 attenuation{1, 0, 0};
   float crease = 60.0f;
+  int uv_map = -1;  // a tessera::UvMapping, or -1: the scene's own uv
   int frames = 0;
   int turntable = 0;
   bool stats = false;
@@ -235,6 +239,8 @@ void parseArgs(const std::vector<std::string>& args, bool job_line, Options* out
     else if (!std::strcmp(a, "--linear")) o.render.srgb = false;
     else if (!std::strcmp(a, "--normal-maps"))
       o.render.normal_maps = parseChoice<bool>(value(), a, {{"on", true}, {"off", false}});
+    else if (!std::strcmp(a, "--uv-map"))
+      o.uv_map = parseChoice<int>(value(), a, {{"planar", int(UvMapping::kPlanar)}, {"cylindrical", int(UvMapping::kCylindrical)}, {"spherical", int(UvMapping::kSpherical)}});
     else if (!std::strcmp(a, "--crease")) {
       o.crease = parseFloat(value(), a);
       if (o.crease < 0 || o.crease > 180) throw UsageError{"--crease: expected 0..180 degrees"};
@@ -342,9 +348,10 @@ struct LoadedScene {
   std::string error;            // load failure, reported to every line that uses it
 };
 
-// Scenes that load differently get different keys (crease angle and colour mode matter).
+// Scenes that load differently get different keys (crease angle, colour mode and generated
+// uv matter).
 std::string sceneKey(const Options& o) {
-  const std::string mode = o.render.srgb ? ":srgb" : ":linear";
+  const std::string mode = (o.render.srgb ? ":srgb" : ":linear") + (o.uv_map >= 0 ? ":uv " + std::to_string(o.uv_map) : "");
   if (!o.scene_path.empty()) return "file:" + o.scene_path + mode + ":crease " + std::to_string(o.crease);
   if (o.sphere) return "sphere:" + std::to_string(o.sphere) + mode;
   if (o.grid) return "grid:" + std::to_string(o.grid) + mode;
@@ -373,6 +380,18 @@ std::unique_ptr<LoadedScene> loadScene(const Options& o, const std::string& wher
   } else {
     ls->scene = makeDemoScene(&ls->own_camera);
     ls->has_own_camera = true;
+  }
+  if (o.uv_map >= 0) {
+    const UvMapping mapping = UvMapping(o.uv_map);
+    for (Mesh& mesh : ls->scene.meshes)
+      for (Primitive& p : mesh.primitives) {
+        generateUvs(p, mapping, uvMapFitting(p, mapping), 0);
+        // A normal map read with uv0 needs tangents that follow the new coordinates.
+        const int m = p.material;
+        if (m >= 0 && ls->scene.materials[size_t(m)].normal_texture.texture >= 0 &&
+            ls->scene.materials[size_t(m)].normal_texture.texcoord == 0)
+          generateTangents(p, 0);
+      }
   }
   return ls;
 }

@@ -170,6 +170,24 @@ TESSERA_API void generateNormals(Primitive& prim, float crease_degrees = 60.0f);
 // whose material has a normal map and which have no tangents.
 TESSERA_API bool generateTangents(Primitive& prim, int texcoord = 0);
 
+// Generated texture coordinates: a position p, taken into the map's frame q = to_map * (p, 1),
+// maps to (u, v) (glTF's convention: v grows down the image):
+//   kPlanar       u = (q.x + 1) / 2,                v = (1 - q.y) / 2   (the square [-1, 1]^2)
+//   kCylindrical  u = atan2(q.x, q.z) / 2pi + 1/2,  v = (1 - q.y) / 2   (around the y axis)
+//   kSpherical    u as cylindrical,                 v = polar angle from +y / pi
+// The angles are computed without libm (the same bytes on every machine). Around the
+// cylinder and sphere the seam (u = 0 = 1, behind: -z) is kept out of the triangles: one
+// across it has its small u raised by 1, so sample with REPEAT in u; a corner on the axis
+// (a pole) takes the mean u of its triangle's other corners. Vertices whose triangles need
+// different uv are copied (their other attributes with them), so indices may change.
+enum class UvMapping : uint8_t { kPlanar, kCylindrical, kSpherical };
+// Writes uv set `texcoord` (0: uv0, 1: uv1; replaced) of prim.
+TESSERA_API void generateUvs(Primitive& prim, UvMapping mapping, const glm::mat4& to_map, int texcoord = 0);
+// A to_map that fits prim's bounding box: centred; planar: each half extent to 1;
+// cylindrical: y's half extent to 1 and the larger of x's and z's to 1; spherical: the largest
+// half extent to 1 (uniformly).
+TESSERA_API glm::mat4 uvMapFitting(const Primitive& prim, UvMapping mapping);
+
 // Built-in scenes (made in code, no files needed).
 // The default demo: textured and untextured objects on a ground plane, two lights, hard and
 // smooth edges — the course's local illumination pipeline at a glance. *camera (optional)

@@ -146,6 +146,8 @@ enum { TESSERA_LIGHT_POINT = 0, TESSERA_LIGHT_DIRECTIONAL = 1 };
 enum { TESSERA_WRAP_REPEAT = 0, TESSERA_WRAP_CLAMP_TO_EDGE = 1, TESSERA_WRAP_MIRRORED_REPEAT = 2 };
 enum { TESSERA_MIP_NONE = 0, TESSERA_MIP_NEAREST = 1, TESSERA_MIP_LINEAR = 2 };
 enum { TESSERA_ALPHA_OPAQUE = 0, TESSERA_ALPHA_MASK = 1, TESSERA_ALPHA_BLEND = 2 };
+/* tessera_mesh_desc.uv0_mapping: uv0 as given, or generated (tessera::generateUvs). */
+enum { TESSERA_UV_GIVEN = 0, TESSERA_UV_PLANAR = 1, TESSERA_UV_CYLINDRICAL = 2, TESSERA_UV_SPHERICAL = 3 };
 
 /* ---- Renderer ---------------------------------------------------------------------------- */
 
@@ -292,6 +294,8 @@ typedef struct tessera_mesh_desc {
   int32_t material;          /* -1 (default material) or an added material */
   float crease_degrees;      /* 60: for generated normals (180 = fully smooth) */
   const char* name;          /* NULL or the mesh's name */
+  int32_t uv0_mapping;       /* TESSERA_UV_GIVEN; _PLANAR, _CYLINDRICAL, _SPHERICAL: uv0 (then NULL)
+                                generated, fitted to the mesh's bounding box (may copy vertices) */
 } tessera_mesh_desc;
 
 typedef struct tessera_material_desc {
