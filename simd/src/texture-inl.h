@@ -357,6 +357,8 @@ HWY_INLINE void FetchTexelQuad(DU du, const LevelLanes<D>& l, VI xa, VI xb, VI y
   if constexpr (hn::MaxLanes(DU()) == 16) {
     if (narrow && WindowTexelQuad(du, l, xa, xb, ya, yb, raw)) return;
   }
+#else
+  (void)narrow;
 #endif
   const VI ca = TexelColumn(xa), cb = TexelColumn(xb), ra = TexelRow(l.pitch, ya), rb = TexelRow(l.pitch, yb);
   raw[0] = GatherTexels(du, l, ca, ra);
