@@ -541,6 +541,9 @@ static void testErrors(void) {
   md.normal_texcoord = 2;
   CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "normal_texcoord 2 must be 0 or 1");
   md.normal_texcoord = 0;
+  md.projected = 2;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "projected 2 must be 0 or 1");
+  md.projected = 0;
   md.alpha_mode = 9;
   CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "alpha_mode 9");
   md.alpha_mode = TESSERA_ALPHA_OPAQUE;
@@ -768,8 +771,9 @@ static void testNormalMap(tessera_renderer* r) {
 
 /* ---- Generated uv through the C ABI: the quad [-0.5, 0.5]^2 without uv, planar mapping
  * (fitted: x to u, y up the image), a 2x2 texture sampled nearest: each quarter of the quad
- * shows its texel (red, green / blue, white from the top left). */
-static void testGeneratedUv(tessera_renderer* r) {
+ * shows its texel (red, green / blue, white from the top left). Then the same uv from a
+ * projector, s = x + 1/2, t = 1/2 - y, q = 1. */
+static void testGeneratedUv(tessera_renderer* r, int projected) {
   tessera_scene* s = newScene();
   const uint8_t texels[16] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
   const int32_t tex = addLinearTexture(s, texels, 2, 2);
@@ -778,10 +782,13 @@ static void testGeneratedUv(tessera_renderer* r) {
   md.base_color_texture = tex;
   md.mag_linear = md.min_linear = 0;
   md.mip_filter = TESSERA_MIP_NONE;
+  md.projected = projected;
+  md.projector[5] = -1.0f;
+  md.projector[12] = md.projector[13] = 0.5f;
   int32_t material = -1;
   CHECK_OK(tessera_scene_add_material(s, &md, &material));
   tessera_mesh_desc m = quadDesc(material);
-  m.uv0_mapping = TESSERA_UV_PLANAR;
+  m.uv0_mapping = projected ? TESSERA_UV_GIVEN : TESSERA_UV_PLANAR;
   int32_t mesh = -1;
   CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
   CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
@@ -800,8 +807,8 @@ static void testGeneratedUv(tessera_renderer* r) {
       const uint8_t* p = pixel(px, py);
       for (int c = 0; c < 3; ++c)
         if ((p[c] != 0) != (texel[c] != 0) && bad++ < 3)
-          fprintf(stderr, "generated uv: pixel (%d,%d) = %d %d %d, want the texel %d %d %d\n", px, py, p[0], p[1],
-                  p[2], texel[0], texel[1], texel[2]);
+          fprintf(stderr, "%s uv: pixel (%d,%d) = %d %d %d, want the texel %d %d %d\n",
+                  projected ? "projected" : "generated", px, py, p[0], p[1], p[2], texel[0], texel[1], texel[2]);
     }
   CHECK_EQ_INT(bad, 0);
   m.uv0_mapping = 7;
@@ -829,7 +836,8 @@ int main(void) {
     testDiffuseQuad(r);
     testSpecularTriangle(r);
     testNormalMap(r);
-    testGeneratedUv(r);
+    testGeneratedUv(r, 0);
+    testGeneratedUv(r, 1);
     testStructSizes(r);
     testFrameMemory(r);
     tessera_renderer_destroy(r);

@@ -616,6 +616,11 @@ Material randomMaterial(Rng& rng, int texture_count) {
     m.normal_texture = randomTextureRef(rng, texture_count);
     m.normal_scale = rng.chance(0.2f) ? 1.0f : rng.range(-2.0f, 2.0f);
   }
+  if (m.base_color_texture.texture >= 0 && rng.chance(0.25f)) {  // projected, q of any sign
+    m.base_color_texture.projected = true;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m.base_color_texture.projector[c][r] = rng.range(-2.0f, 2.0f);
+  }
   return m;
 }
 

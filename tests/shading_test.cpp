@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <random>
@@ -770,6 +771,95 @@ TEST(PhongRender, NormalMapTiltsTheNormalInTangentSpace) {
   NormalMapCase off = right;
   off.maps = false;
   EXPECT_LE(normalMapError(qc, off, {0, 0, 1}), kTolerance);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Projective texturing on the quad: a projector above it, looking down at an angle, throws an
+// 8x8 checkerboard (nearest, clamped) on it. Unlit (ka = 1, kd = ks = 0), every pixel shows the
+// texel at (s/q, t/q) of its world position, evaluated here in double.
+
+TEST(ProjectiveTexture, EveryPixelShowsTheTexelItsRayHits) {
+  const int kN = 8;
+  std::vector<uint8_t> rgba;
+  for (int y = 0; y < kN; ++y)
+    for (int x = 0; x < kN; ++x) {
+      const uint8_t c = (x + y) % 2 ? 200 : 40;
+      rgba.insert(rgba.end(), {c, uint8_t(255 - c), uint8_t(x * 30), 255});
+    }
+  // bias * perspective * lookAt: x, y in [-1, 1] to u in [0, 1] and v in [1, 0].
+  const glm::mat4 bias = glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, 0.5f, 0.0f)),
+                                    glm::vec3(0.5f, -0.5f, 1.0f));
+  const glm::mat4 projector = bias * glm::perspective(glm::radians(70.0f), 1.0f, 1.0f, 200.0f) *
+                              glm::lookAt(glm::vec3(20, 10, 45), glm::vec3(34, 36, 0), glm::vec3(0, 1, 0));
+  QuadCase qc{"projected", {}, {32, 32, 60}};
+  qc.ambient = glm::vec3(1.0f);
+  int checked = 0, affine_differs = 0;
+  for (Shading mode : kModes) {
+    Scene s = quadScene(qc);
+    Texture t;
+    ASSERT_TRUE(makeTexture(rgba.data(), kN, kN, /*srgb=*/false, false, "checker", &t).ok());
+    s.textures.push_back(std::move(t));
+    Material& m = s.materials[0];
+    m.base_color = glm::vec4(1.0f);
+    m.base_color_texture.texture = 0;
+    m.base_color_texture.sampler = {Wrap::kClampToEdge, Wrap::kClampToEdge, false, false, MipFilter::kNone};
+    m.base_color_texture.projected = true;
+    m.base_color_texture.projector = projector;
+    std::vector<uint8_t> image(size_t(kS) * kS * 4);
+    FramebufferView fb;
+    fb.color = image.data();
+    fb.width = fb.height = kS;
+    fb.row_stride = kS * 4;
+    RenderOptions o;
+    o.shading = mode;
+    o.srgb = false;
+    o.phong.ka = 1.0f;
+    o.phong.kd = o.phong.ks = 0.0f;
+    const Status st = render(s, orthoCamera(qc.eye), o, fb, nullptr);
+    ASSERT_TRUE(st.ok()) << st.error;
+    // The texel at the pixel's own (s/q, t/q); and, for contrast, at uv interpolated affinely
+    // from the corners' s/q, t/q (what dividing per vertex would give).
+    const glm::dmat4 pm(projector);
+    auto uvAt = [&](glm::dvec3 w) {
+      const glm::dvec4 h = pm * glm::dvec4(w, 1.0);
+      return glm::dvec2(h.x / h.w, h.y / h.w);
+    };
+    auto texelOf = [&](glm::dvec2 uv, bool* edge) {
+      int c[2];
+      for (int i = 0; i < 2; ++i) {
+        const double x = uv[i] * kN;
+        *edge = *edge || std::abs(x - std::round(x)) < 1e-3;
+        c[i] = std::clamp(int(std::floor(x)), 0, kN - 1);
+      }
+      return &rgba[(size_t(c[1]) * kN + c[0]) * 4];
+    };
+    int bad = 0;
+    for (int y = 0; y < kS; ++y)
+      for (int x = 0; x < kS; ++x) {
+        const glm::dvec3 w = pixelWorld(x, y);
+        bool edge = false;
+        const uint8_t* want = texelOf(uvAt(w), &edge);
+        // Affine: the lower triangle (c0, c1, c2) has y < x; barycentrics are world-linear here.
+        const bool lower = w.y < w.x;
+        const glm::dvec3 a = kCorners[0], b = lower ? kCorners[1] : kCorners[2], c = lower ? kCorners[2] : kCorners[3];
+        const double area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+        const double lb = ((w.x - a.x) * (c.y - a.y) - (c.x - a.x) * (w.y - a.y)) / area;
+        const double lc = ((b.x - a.x) * (w.y - a.y) - (w.x - a.x) * (b.y - a.y)) / area;
+        const glm::dvec2 affine = (1 - lb - lc) * uvAt(a) + lb * uvAt(b) + lc * uvAt(c);
+        const uint8_t* flat = texelOf(affine, &edge);
+        if (edge) continue;
+        ++checked;
+        affine_differs += std::memcmp(want, flat, 3) != 0;
+        const uint8_t* got = &image[(size_t(y) * kS + x) * 4];
+        if (std::memcmp(got, want, 3) != 0 && bad++ < 3)
+          ADD_FAILURE() << modeName(mode) << " pixel (" << x << "," << y << ") = " << int(got[0]) << " " << int(got[1])
+                        << " " << int(got[2]) << ", want " << int(want[0]) << " " << int(want[1]) << " " << int(want[2]);
+      }
+    EXPECT_EQ(bad, 0) << modeName(mode);
+  }
+  EXPECT_GT(checked, 3 * kS * kS * 9 / 10);
+  EXPECT_GT(affine_differs, 3 * kS * kS / 2);  // the per-pixel division is what the test sees
 }
 
 }  // namespace

@@ -297,6 +297,8 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
                  m.normal_texcoord);
   if (!std::isfinite(m.normal_scale))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: normal_scale is not finite", fn);
+  if (!inRange(m.projected, 0, 1))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: projected %d must be 0 or 1", fn, m.projected);
   if (!inRange(m.wrap_s, 0, 2) || !inRange(m.wrap_t, 0, 2))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: wrap_s %d / wrap_t %d is not a TESSERA_WRAP_*",
                  fn, m.wrap_s, m.wrap_t);
@@ -319,6 +321,8 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
   smp.mag_linear = m.mag_linear != 0;
   smp.min_linear = m.min_linear != 0;
   smp.mip = mips[m.mip_filter];
+  mat.base_color_texture.projected = m.projected != 0;
+  mat.base_color_texture.projector = glm::make_mat4(m.projector);
   mat.normal_texture = {m.normal_texture, m.normal_texcoord, smp};
   mat.normal_scale = m.normal_scale;
   mat.double_sided = m.double_sided != 0;

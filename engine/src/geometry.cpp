@@ -129,6 +129,8 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
     }
     if (!std::isfinite(scene.materials[m].normal_scale))
       return Status::failure("material " + std::to_string(m) + ": normal_scale is not finite");
+    if (scene.materials[m].normal_texture.projected)
+      return Status::failure("material " + std::to_string(m) + ": a normal map cannot be projected");
   }
 
   // Reuse the previous frame's tables (steady rendering allocates nothing).
@@ -206,9 +208,12 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
       const TextureRef& ref = d.material->base_color_texture;
       d.texcoord = ref.texcoord;
       const bool has_uv = !(ref.texcoord == 0 ? prim.uv0 : prim.uv1).empty();
-      if (ref.texture >= 0 && has_uv) {
+      if (ref.texture >= 0 && (has_uv || ref.projected)) {
         d.texture = ref.texture;
         d.sampler = samplerFor(ref.sampler, options);
+        d.projected = ref.projected;
+        d.projector = ref.projector;
+        f.late_varyings |= ref.projected;
       }
       const TextureRef& normal = d.material->normal_texture;
       if (options.normal_maps && options.shading == Shading::kPhong && normal.texture >= 0 &&
@@ -216,7 +221,7 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
         d.normal_texture = normal.texture;
         d.normal_texcoord = normal.texcoord;
         d.normal_sampler = samplerFor(normal.sampler, options);
-        f.normal_maps = true;
+        f.late_varyings = true;
       }
       (d.material->alpha_mode == AlphaMode::kBlend ? blended : *draws).push_back(d);
     }
@@ -265,7 +270,8 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
   for (int c = 0; c < 3; ++c) p.ambient_ka[c] = frame.ambient_ka[c];
   p.lighting = &frame.lighting;
   p.texture = texture;
-  p.uv_varying = draw.texcoord == 0 ? kUv0 : kUv1;
+  p.uv_varying = draw.projected ? projectedSlot(frame) : draw.texcoord == 0 ? kUv0 : kUv1;
+  p.uv_projected = draw.projected;
   p.normal_texture = normal_texture;
   p.normal_uv_varying = draw.normal_texcoord == 0 ? kUv0 : kUv1;
   p.normal_scale = m.normal_scale;
@@ -308,6 +314,16 @@ void tangentVaryings(const Draw& draw, size_t i, ClipVertex* cv) {
   cv->v[kTangent + 3] = draw.mirrored ? -t.w : t.w;
 }
 
+// Projected draws: (s, t, q) = projector * (world position, 1) at projectedSlot(), once the
+// slot's own varyings (the normal, in flat and Gouraud shading) are used.
+void projectedVaryings(const Frame& frame, const Draw& draw, ClipVertex* cv) {
+  const glm::vec4 p = draw.projector * glm::vec4(cv->v[kWorldPos], cv->v[kWorldPos + 1], cv->v[kWorldPos + 2], 1.0f);
+  float* out = &cv->v[projectedSlot(frame)];
+  out[0] = p.x;
+  out[1] = p.y;
+  out[2] = p.w;
+}
+
 // The vertex kernel's uniforms and input streams of a draw, from vertex `first` on.
 void kernelInputs(const Frame& frame, const Draw& draw, size_t first, simd::VertexUniforms* u,
                   simd::VertexStreams* in) {
@@ -337,6 +353,8 @@ void transformVerticesFast(const Frame& frame, const Draw& draw, size_t first, s
     for (size_t i = 0; i < last - first; ++i) gouraudLight(frame, draw, &out[i]);
   if (draw.normal_texture >= 0)
     for (size_t i = first; i < last; ++i) tangentVaryings(draw, i, &out[i - first]);
+  if (draw.projected)
+    for (size_t i = 0; i < last - first; ++i) projectedVaryings(frame, draw, &out[i]);
 }
 
 }  // namespace
@@ -376,6 +394,7 @@ void transformVertices(const Frame& frame, const Draw& draw, size_t first, size_
                          &cv.v[kGouraudBack + 3]);
       }
     }
+    if (draw.projected) projectedVaryings(frame, draw, &cv);
   }
 }
 

@@ -27,6 +27,8 @@ using simd::kColor;
 using simd::kGouraudBack;
 using simd::kGouraudFront;
 using simd::kNormal;
+using simd::kProjectedPerVertex;
+using simd::kProjectedPhong;
 using simd::kTangent;
 using simd::kUv0;
 using simd::kUv1;
@@ -115,6 +117,8 @@ struct Draw {
   int texture = -1;                // base colour texture index or -1
   int texcoord = 0;
   simd::SamplerState sampler;
+  bool projected = false;          // the base colour texture's uv from `projector` (TextureRef)
+  glm::mat4 projector{1.0f};
   // Phong shading's normal map: texture index or -1 (none, or the primitive lacks tangents
   // or the texcoord set), its texcoord set and sampler.
   int normal_texture = -1;
@@ -135,8 +139,15 @@ struct Frame {
   float guard_x = 0, guard_y = 0;  // guard band half-extents in NDC
   // Texture views, one per scene texture, with mip level tables.
   std::vector<std::vector<simd::TexLevel>> tex_levels;
-  bool normal_maps = false;  // some draw has a normal map
+  // Some draw has varyings made after the vertex kernel: tangents (normal maps) or projected
+  // texture coordinates.
+  bool late_varyings = false;
 };
+
+// Where a frame's projected texture coordinates (s, t, q) live (simd/raster.h).
+inline int projectedSlot(const Frame& frame) {
+  return frame.shading == Shading::kPhong ? kProjectedPhong : kProjectedPerVertex;
+}
 
 // Validates the inputs and derives the Frame and the draws (opaque and masked first, then
 // blended, each in submission order). Error: names the offending index or value. Without
@@ -218,10 +229,10 @@ VaryingList varyingList(uint32_t mask);
 void setupRecord(const ClipVertex& v, const VaryingList& list, float* out);
 
 // Whether a frame's set-up can read set-up records instead of full vertices: Phong shading
-// without normal maps (flat lighting reads the unclipped vertices' world positions, and
-// Gouraud's varyings and the tangents are made after the vertex kernel).
+// without late varyings (flat lighting reads the unclipped vertices' world positions, and
+// Gouraud's varyings, the tangents and projected uv are made after the vertex kernel).
 inline bool setupFromRecords(const Frame& frame) {
-  return frame.shading == Shading::kPhong && !frame.normal_maps;
+  return frame.shading == Shading::kPhong && !frame.late_varyings;
 }
 
 // Sets up the triangle with set-up records (a, b, c) (post-clip, w > 0). Returns false when

@@ -42,7 +42,8 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
   if (frame.shading == Shading::kPhong) m |= bits(kWorldPos, 3) | bits(kNormal, 3);
   if (frame.shading == Shading::kGouraud)
     m |= bits(kGouraudFront, 6) | (draw.flip_back_normals ? bits(kGouraudBack, 6) : 0u);
-  if (draw.texture >= 0) m |= bits(draw.texcoord == 0 ? kUv0 : kUv1, 2);
+  if (draw.texture >= 0)
+    m |= draw.projected ? bits(projectedSlot(frame), 3) : bits(draw.texcoord == 0 ? kUv0 : kUv1, 2);
   if (draw.normal_texture >= 0) m |= bits(kTangent, 4) | bits(draw.normal_texcoord == 0 ? kUv0 : kUv1, 2);
   if (draw.has_color) m |= bits(kColor, 4);
   return m;

@@ -192,13 +192,18 @@ struct Perspective {
   }
 };
 
-// uv of varying pair k at pixel columns qx of rows qy: fragmentUv() per lane.
-template <class D, class Tri>
+// uv of varyings k at pixel columns qx of rows qy: fragmentUv() per lane.
+template <bool kProjected, class D, class Tri>
 HWY_INLINE void QuadUv(D d, const Tri& tri, int32_t k, hn::Vec<hn::RebindToSigned<D>> qx,
                        hn::Vec<hn::RebindToSigned<D>> qy, hn::Vec<D> uv[2]) {
   const Perspective<D, Tri> at(d, tri, qx, LaneDy(d, tri, qy));
   uv[0] = at.varying(d, tri, size_t(k));
   uv[1] = at.varying(d, tri, size_t(k) + 1);
+  if constexpr (kProjected) {
+    const hn::Vec<D> q = at.varying(d, tri, size_t(k) + 2);
+    uv[0] = hn::Div(uv[0], q);
+    uv[1] = hn::Div(uv[1], q);
+  }
 }
 
 // ---- array form (arrays.h: interpolateRowTwin)

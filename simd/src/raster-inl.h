@@ -67,9 +67,9 @@ struct FragmentPart {
         color{hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d)} {}
 };
 
-// The lanes' uv (varying pair k) and LOD for texture `view` (fragmentTexel). quads_in_lanes:
-// as in ShadeSpan.
-template <class D, class Tri>
+// The lanes' uv (from varyings k, kProjected or not: fragmentUv) and LOD for texture `view`
+// (fragmentTexel). quads_in_lanes: as in ShadeSpan.
+template <bool kProjected, class D, class Tri>
 HWY_INLINE void TextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at, const TextureView& view,
                               int32_t k, hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                               bool quads_in_lanes, hn::Vec<D>* u_out, hn::Vec<D>* v_out,
@@ -77,7 +77,12 @@ HWY_INLINE void TextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at
   TESSERA_TAGS(D);
   using VF = hn::Vec<D>;
   using VI = hn::Vec<hn::RebindToSigned<D>>;
-  const VF u = at.varying(d, tri, size_t(k)), v = at.varying(d, tri, size_t(k + 1));
+  VF u = at.varying(d, tri, size_t(k)), v = at.varying(d, tri, size_t(k + 1));
+  if constexpr (kProjected) {
+    const VF q = at.varying(d, tri, size_t(k + 2));
+    u = hn::Div(u, q);
+    v = hn::Div(v, q);
+  }
   // The LOD, from the uv at the quad's corners, unless the sampler reads none: no mipmaps,
   // and the same filter for magnification and minification.
   const SamplerState& sampler = view.sampler;
@@ -99,9 +104,9 @@ HWY_INLINE void TextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at
     if (!BlockShape<D>::kHoldsQuads || !quads_in_lanes) {
       const VI one = hn::Set(di, 1);
       const VI qx = hn::AndNot(one, px), qy = hn::AndNot(one, py);
-      QuadUv(d, tri, k, qx, qy, q00);
-      QuadUv(d, tri, k, hn::Add(qx, one), qy, q10);
-      QuadUv(d, tri, k, qx, hn::Add(qy, one), q01);
+      QuadUv<kProjected>(d, tri, k, qx, qy, q00);
+      QuadUv<kProjected>(d, tri, k, hn::Add(qx, one), qy, q10);
+      QuadUv<kProjected>(d, tri, k, qx, hn::Add(qy, one), q01);
     }
     const TexLevel& base = view.levels[0];
     lod8 = LodFixed8(d, hn::Sub(q10[0], q00[0]), hn::Sub(q10[1], q00[1]), hn::Sub(q01[0], q00[0]),
@@ -110,6 +115,16 @@ HWY_INLINE void TextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at
   *u_out = u;
   *v_out = v;
   *lod8_out = lod8;
+}
+
+// TextureCoords of projected draws, out of line (like MappedNormal, so that the other draws'
+// resolve stays as it was: inlined, sphere 64 took 1-2 % longer).
+template <class D, class Tri>
+HWY_NOINLINE void ProjectedTextureCoords(D d, const Tri& tri, const Perspective<D, Tri>& at, const TextureView& view,
+                                         int32_t k, hn::Vec<hn::RebindToSigned<D>> px,
+                                         hn::Vec<hn::RebindToSigned<D>> py, bool quads_in_lanes, hn::Vec<D>* u,
+                                         hn::Vec<D>* v, hn::Vec<hn::RebindToSigned<D>>* lod8) {
+  TextureCoords<true>(d, tri, at, view, k, px, py, quads_in_lanes, u, v, lod8);
 }
 
 // Normal-mapped draws: the unit normals n of the lanes in `pass` perturbed by the map
@@ -124,7 +139,7 @@ HWY_NOINLINE void MappedNormal(D d, const Tri& tri, const Perspective<D, Tri>& a
   const TextureView& map = *p.normal_texture;
   VF u, v;
   hn::Vec<decltype(di)> lod8;
-  TextureCoords(d, tri, at, map, p.normal_uv_varying, px, py, quads_in_lanes, &u, &v, &lod8);
+  TextureCoords<false>(d, tri, at, map, p.normal_uv_varying, px, py, quads_in_lanes, &u, &v, &lod8);
   hn::Vec<decltype(du)> texel[4];
   SampleTexture<3>(d, map, TexelDecode(map), u, v, lod8, pass, texel);
   const VF m[3] = {Unorm16ToFloat(d, texel[0]), Unorm16ToFloat(d, texel[1]), Unorm16ToFloat(d, texel[2])};
@@ -191,7 +206,10 @@ HWY_INLINE void FragmentInputs(D d, const Tri& tri, const Perspective<D, Tri>& a
                                hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                bool quads_in_lanes, FragmentPart<D>* f) {
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
-  if (p.texture) TextureCoords(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
+  if (p.texture && p.uv_projected)
+    ProjectedTextureCoords(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
+  else if (p.texture)
+    TextureCoords<false>(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
   if (p.has_color)
     for (size_t c = 0; c < kChannels; ++c) f->color[c] = varying(kColor + int(c));
 }

@@ -76,6 +76,12 @@ struct TextureRef {
   int texture = -1;  // index into Scene::textures, -1 = none
   int texcoord = 0;  // 0 = uv0, 1 = uv1
   Sampler sampler;
+  // Projective texturing (base colour textures): sampled at (s/q, t/q) instead of a uv set,
+  // (s, t, r, q) = projector * (world position, 1), divided per pixel — a slide projector's
+  // perspective is exact across a triangle. E.g. projector = bias * projection * view of the
+  // projector, bias taking x, y in [-1, 1] to u in [0, 1] and v in [1, 0] (glTF's v is down).
+  bool projected = false;
+  glm::mat4 projector{1.0f};
 };
 
 enum class AlphaMode : uint8_t { kOpaque, kMask, kBlend };

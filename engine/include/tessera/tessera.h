@@ -316,6 +316,9 @@ typedef struct tessera_material_desc {
                                  later without tangents get generated ones */
   int32_t normal_texcoord;    /* 0: uv0, 1: uv1 */
   float normal_scale;         /* 1: scales the map's x and y */
+  int32_t projected;          /* 0; 1: base_color_texture is projected: sampled at (s/q, t/q),
+                                 (s, t, r, q) = projector * (world position, 1), per pixel */
+  float projector[16];        /* column-major 4x4; identity */
 } tessera_material_desc;
 
 typedef struct tessera_texture_desc {
@@ -489,6 +492,7 @@ static inline void tessera_material_desc_init(tessera_material_desc* m) {
   m->alpha_cutoff = 0.5f;
   m->normal_texture = -1;
   m->normal_scale = 1.0f;
+  m->projector[0] = m->projector[5] = m->projector[10] = m->projector[15] = 1.0f;
 }
 
 static inline void tessera_texture_desc_init(tessera_texture_desc* t) {

@@ -51,23 +51,29 @@ inline uint64_t visibilityPixels(const TriangleSetup& t, uint32_t record, const 
   return shaded;
 }
 
-// uv of varying pair k at a pixel centre.
-inline void fragmentUv(const TriangleSetup& t, int32_t k, int32_t px, int32_t py, float uv[2]) {
+// uv of varying pair k at a pixel centre; projected: (s/q, t/q) of varyings k, k+1, k+2.
+inline void fragmentUv(const TriangleSetup& t, int32_t k, bool projected, int32_t px, int32_t py, float uv[2]) {
   const float dx = pixelDx(t, px), dy = pixelDy(t, py);
   const float w = 1.0f / evalPlane(t.inv_w, dx, dy);
   uv[0] = evalPlane(t.attr[k], dx, dy) * w;
   uv[1] = evalPlane(t.attr[k + 1], dx, dy) * w;
+  if (projected) {
+    const float q = evalPlane(t.attr[k + 2], dx, dy) * w;
+    uv[0] = uv[0] / q;
+    uv[1] = uv[1] / q;
+  }
 }
 
-// The filtered texel of `view` at pixel (px, py), uv varying pair k: the LOD from the uv at
-// the pixel's 2x2 quad.
-inline Texel16 fragmentTexel(const TriangleSetup& t, const TextureView& view, int32_t k, int32_t px, int32_t py) {
+// The filtered texel of `view` at pixel (px, py), uv from varyings k (fragmentUv): the LOD
+// from the uv at the pixel's 2x2 quad.
+inline Texel16 fragmentTexel(const TriangleSetup& t, const TextureView& view, int32_t k, bool projected, int32_t px,
+                             int32_t py) {
   float uv[2], q00[2], q10[2], q01[2];
-  fragmentUv(t, k, px, py, uv);
+  fragmentUv(t, k, projected, px, py, uv);
   const int32_t qx = px & ~1, qy = py & ~1;
-  fragmentUv(t, k, qx, qy, q00);
-  fragmentUv(t, k, qx + 1, qy, q10);
-  fragmentUv(t, k, qx, qy + 1, q01);
+  fragmentUv(t, k, projected, qx, qy, q00);
+  fragmentUv(t, k, projected, qx + 1, qy, q10);
+  fragmentUv(t, k, projected, qx, qy + 1, q01);
   const TexLevel& base = view.levels[0];
   const int32_t lod8 = lodFixed8(q10[0] - q00[0], q10[1] - q00[1], q01[0] - q00[0], q01[1] - q00[1],
                                  base.width, base.height);
@@ -84,7 +90,7 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
 
   float albedo[4] = {p.base_color[0], p.base_color[1], p.base_color[2], p.base_color[3]};
   if (p.texture) {
-    const Texel16 texel = fragmentTexel(t, *p.texture, p.uv_varying, px, py);
+    const Texel16 texel = fragmentTexel(t, *p.texture, p.uv_varying, p.uv_projected, px, py);
     for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * unorm16ToFloat(texel.c[c]);
   }
   if (p.has_color)
@@ -106,7 +112,7 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
       float n[3] = {varying(kNormal), varying(kNormal + 1), varying(kNormal + 2)};
       normalize3(n);
       if (p.normal_texture) {
-        const Texel16 texel = fragmentTexel(t, *p.normal_texture, p.normal_uv_varying, px, py);
+        const Texel16 texel = fragmentTexel(t, *p.normal_texture, p.normal_uv_varying, false, px, py);
         const float m[3] = {unorm16ToFloat(texel.c[0]), unorm16ToFloat(texel.c[1]), unorm16ToFloat(texel.c[2])};
         const float tangent[4] = {varying(kTangent), varying(kTangent + 1), varying(kTangent + 2),
                                   varying(kTangent + 3)};

@@ -25,6 +25,11 @@ enum Varying : int {
   // 4: world tangent xyz and handedness (normal-mapped draws, Phong shading only: it shares
   // the Gouraud slots, which only Gouraud shading reads)
   kTangent = kGouraudFront,
+  // 3: a projected texture's (s, t, q) (DrawParams::uv_projected), where the shading mode
+  // keeps nothing else: the Gouraud back slots in Phong shading, the normal's in flat and
+  // Gouraud shading (lit per face or vertex before it is written)
+  kProjectedPhong = kGouraudBack,
+  kProjectedPerVertex = kNormal,
   kVaryingCount = 26,
 };
 
@@ -78,6 +83,9 @@ struct DrawParams {
   const LightingParams* lighting = nullptr;
   const TextureView* texture = nullptr;  // null: untextured
   int32_t uv_varying = kUv0;
+  // Projective texturing: the texture's uv are (s/q, t/q) of varyings uv_varying .. + 2,
+  // divided per pixel.
+  bool uv_projected = false;
   // Phong shading's normal map (perturbNormal, shade.h), null: none; its uv and its x/y scale.
   const TextureView* normal_texture = nullptr;
   int32_t normal_uv_varying = kUv0;
