@@ -1095,6 +1095,11 @@ TEST(FrontEnd, DrawGroupsBeyondTheVertexBudgetEqualReference) {
   Mesh big_mesh;
   big_mesh.primitives.push_back(std::move(big));
   scene.meshes.push_back(std::move(big_mesh));
+  // The small sphere normal-mapped (the big one has no tangents): its groups set up from full
+  // vertices, the big one's from set-up records.
+  ASSERT_TRUE(generateTangents(scene.meshes[0].primitives[0], 0));
+  ASSERT_EQ(scene.meshes[0].primitives[0].material, 0);
+  scene.materials[0].normal_texture.texture = 0;
   for (int i = 0; i < 4; ++i) {  // 4 small instances (grouped 2 by 2), the big one, 1 small
     Instance inst;
     inst.mesh = i == 3 ? 1 : 0;

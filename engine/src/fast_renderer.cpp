@@ -452,7 +452,6 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   };
 
   const int shift = __builtin_ctz(unsigned(tiles.size));
-  const bool from_records = setupFromRecords(frame);
   // The lowest and highest vertex index of triangles [first, last) of a draw.
   auto indexWindow = [](const Draw& d, size_t first, size_t last, uint32_t* lo, uint32_t* hi) {
     const uint32_t* idx = d.prim->indices.data();
@@ -528,7 +527,10 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     }
     // With Phong shading, set-up reads only compact set-up records (a quarter to a third of
     // a full vertex's 140 bytes: dense meshes are bound by that traffic), and the rare
-    // triangle to be clipped has its vertices transformed again.
+    // triangle to be clipped has its vertices transformed again — unless a draw of the group
+    // needs full vertices (setupFromRecords).
+    bool from_records = true;
+    for (size_t k = 0; k < arena.vertex_base.size(); ++k) from_records &= setupFromRecords(frame, draws[group + k]);
     growTo(arena.screen, total);
     arena.record_base.clear();
     arena.varying_lists.clear();

@@ -213,7 +213,6 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
         d.sampler = samplerFor(ref.sampler, options);
         d.projected = ref.projected;
         d.projector = ref.projector;
-        f.late_varyings |= ref.projected;
       }
       const TextureRef& normal = d.material->normal_texture;
       if (options.normal_maps && options.shading == Shading::kPhong && normal.texture >= 0 &&
@@ -221,7 +220,6 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
         d.normal_texture = normal.texture;
         d.normal_texcoord = normal.texcoord;
         d.normal_sampler = samplerFor(normal.sampler, options);
-        f.late_varyings = true;
       }
       (d.material->alpha_mode == AlphaMode::kBlend ? blended : *draws).push_back(d);
     }

@@ -139,9 +139,6 @@ struct Frame {
   float guard_x = 0, guard_y = 0;  // guard band half-extents in NDC
   // Texture views, one per scene texture, with mip level tables.
   std::vector<std::vector<simd::TexLevel>> tex_levels;
-  // Some draw has varyings made after the vertex kernel: tangents (normal maps) or projected
-  // texture coordinates.
-  bool late_varyings = false;
 };
 
 // Where a frame's projected texture coordinates (s, t, q) live (simd/raster.h).
@@ -228,11 +225,12 @@ VaryingList varyingList(uint32_t mask);
 // set-up begins with. Writes kSetupHead + list.count words.
 void setupRecord(const ClipVertex& v, const VaryingList& list, float* out);
 
-// Whether a frame's set-up can read set-up records instead of full vertices: Phong shading
-// without late varyings (flat lighting reads the unclipped vertices' world positions, and
-// Gouraud's varyings, the tangents and projected uv are made after the vertex kernel).
-inline bool setupFromRecords(const Frame& frame) {
-  return frame.shading == Shading::kPhong && !frame.late_varyings;
+// Whether a draw's set-up can read set-up records instead of full vertices: Phong shading,
+// without a normal map or a projected texture (flat lighting reads the unclipped vertices'
+// world positions, and Gouraud's varyings, the tangents and projected uv are made after the
+// vertex kernel).
+inline bool setupFromRecords(const Frame& frame, const Draw& draw) {
+  return frame.shading == Shading::kPhong && draw.normal_texture < 0 && !draw.projected;
 }
 
 // Sets up the triangle with set-up records (a, b, c) (post-clip, w > 0). Returns false when

@@ -186,6 +186,7 @@ TESSERA_API bool generateTangents(Primitive& prim, int texcoord = 0);
 // across it has its small u raised by 1, so sample with REPEAT in u; a corner on the axis
 // (a pole) takes the mean u of its triangle's other corners. Vertices whose triangles need
 // different uv are copied (their other attributes with them), so indices may change.
+// (Projective mapping is per pixel, not per vertex: TextureRef::projected.)
 enum class UvMapping : uint8_t { kPlanar, kCylindrical, kSpherical };
 // Writes uv set `texcoord` (0: uv0, 1: uv1; replaced) of prim.
 TESSERA_API void generateUvs(Primitive& prim, UvMapping mapping, const glm::mat4& to_map, int texcoord = 0);
