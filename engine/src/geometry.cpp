@@ -228,26 +228,29 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
   return Status::success();
 }
 
-simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw) {
-  const Texture& t = scene.textures[draw.texture];
-  const std::vector<simd::TexLevel>& levels = frame.tex_levels[draw.texture];
+namespace {
+
+// The view of scene texture `texture`, its RGB decoded by rgb_lut (alpha is always linear).
+simd::TextureView viewOf(const Frame& frame, int texture, const uint32_t* rgb_lut, const simd::SamplerState& sampler) {
+  const std::vector<simd::TexLevel>& levels = frame.tex_levels[size_t(texture)];
   simd::TextureView v;
   v.levels = levels.data();
   v.level_count = int32_t(levels.size());
-  v.rgb_lut = (t.srgb && frame.srgb) ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+  v.rgb_lut = rgb_lut;
   v.alpha_lut = simd::linearDecodeTable();
-  v.sampler = draw.sampler;
+  v.sampler = sampler;
   return v;
 }
 
+}  // namespace
+
+simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw) {
+  const bool srgb = scene.textures[draw.texture].srgb && frame.srgb;
+  return viewOf(frame, draw.texture, srgb ? simd::srgbDecodeTable() : simd::linearDecodeTable(), draw.sampler);
+}
+
 simd::TextureView normalTextureView(const Frame& frame, const Draw& draw) {
-  const std::vector<simd::TexLevel>& levels = frame.tex_levels[draw.normal_texture];
-  simd::TextureView v;
-  v.levels = levels.data();
-  v.level_count = int32_t(levels.size());
-  v.rgb_lut = v.alpha_lut = simd::linearDecodeTable();
-  v.sampler = draw.normal_sampler;
-  return v;
+  return viewOf(frame, draw.normal_texture, simd::linearDecodeTable(), draw.normal_sampler);
 }
 
 simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture,

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tessera/scene.h"
+#include "vertex_copies.h"
 
 namespace tessera {
 namespace {
@@ -37,13 +38,6 @@ bool lessVec(const glm::vec3& a, const glm::vec3& b) {
   if (a.x != b.x) return a.x < b.x;
   if (a.y != b.y) return a.y < b.y;
   return a.z < b.z;
-}
-
-template <typename T>
-void appendCopies(std::vector<T>& attr, size_t vertex_count, const std::vector<uint32_t>& src) {
-  if (attr.size() != vertex_count) return;  // absent (or not per vertex: left alone)
-  attr.reserve(vertex_count + src.size());
-  for (uint32_t s : src) attr.push_back(attr[s]);
 }
 
 }  // namespace

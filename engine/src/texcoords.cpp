@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "tessera/scene.h"
+#include "vertex_copies.h"
 
 namespace tessera {
 namespace {
@@ -45,13 +46,6 @@ double detAtan2(double y, double x) {
 }
 
 bool onAxis(const glm::dvec3& q) { return q.x == 0.0 && q.z == 0.0; }
-
-template <typename T>
-void appendCopies(std::vector<T>& attr, size_t vertex_count, const std::vector<uint32_t>& src) {
-  if (attr.size() != vertex_count) return;
-  attr.reserve(vertex_count + src.size());
-  for (uint32_t s : src) attr.push_back(attr[s]);
-}
 
 bool sameBits(const glm::vec2& a, const glm::vec2& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
