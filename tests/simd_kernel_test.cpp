@@ -9,6 +9,8 @@
 //                                         detLog2 / detExp2 bit for bit (memcmp of the floats),
 //                                         on edge cases and ~1e5 random inputs, at array
 //                                         lengths that are not multiples of the vector width
+//   Targets/Kernels.PowLanesMatchesScalar pow_lanes_array == detPow with an exponent per
+//                                         element: whole, not, mixed lanes; 0, NaN, Inf, > 128
 //   Targets/Kernels.Unorm16MatchesScalar  unorm16_array == unorm16ToFloat (x / 65535) for all
 //                                         65536 inputs, and short lengths
 //   Targets/Kernels.Coverage*             visibility_triangle == visibilityTriangleTwin: depth
@@ -247,6 +249,7 @@ TEST_P(Kernels, ReportsItsOwnTarget) {
   EXPECT_NE(kernels->sample_array, nullptr);
   EXPECT_NE(kernels->shade_array, nullptr);
   EXPECT_NE(kernels->pow_array, nullptr);
+  EXPECT_NE(kernels->pow_lanes_array, nullptr);
   EXPECT_NE(kernels->log2_array, nullptr);
   EXPECT_NE(kernels->exp2_array, nullptr);
   EXPECT_NE(kernels->unorm16_array, nullptr);
@@ -295,6 +298,43 @@ TEST_P(Kernels, PowMatchesScalar) {
     EXPECT_TRUE(compareOutputs(("pow, n = " + describe(n)).c_str(), in, want, got,
                                /*nan_input_ok=*/false));
   }
+}
+
+TEST_P(Kernels, PowLanesMatchesScalar) {
+  // Each element with its own exponent, as a shininess map gives them: vectors of whole
+  // exponents only (repeated squaring in every lane), of others only (log2 and exp2), and
+  // mixed, each lane taking detPow()'s method for its own n; small whole exponents beside
+  // large ones (a lane's squarings stop at its top bit).
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  std::mt19937 rng(45678);
+  const std::vector<float> bases = powBases(rng);
+  std::vector<float> pool = powExponents(rng);
+  for (float e : {0.0f, -0.0f, -1.0f, 0.99999994f, 1.0000001f, 127.99999f, 128.00002f, 129.0f, 1e30f, kInf,
+                  std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min()})
+    pool.push_back(e);
+  std::vector<float> x, n;
+  for (int mode = 0; mode < 3; ++mode)
+    for (float b : bases) {
+      x.push_back(b);
+      const float whole = float(1 + int(rng() % 128)), any = pool[rng() % pool.size()];
+      n.push_back(mode == 0 ? whole : mode == 1 ? any + 0.5f : (rng() & 1) ? whole : any);
+    }
+  std::vector<float> got(x.size() + 1, -7.0f);
+  for (size_t pos = 0, which = 0; pos < x.size();) {
+    const size_t len = std::min(kLengths[which++ % std::size(kLengths)], x.size() - pos);
+    kernels->pow_lanes_array(x.data() + pos, n.data() + pos, got.data() + pos, len);
+    pos += len;
+  }
+  EXPECT_EQ(floatToBits(got.back()), floatToBits(-7.0f)) << "kernel wrote past its output";
+  size_t bad = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const float want = simd::detPow(x[i], n[i]);
+    if (floatToBits(want) != floatToBits(got[i]) && bad++ < 10)
+      ADD_FAILURE() << "pow(" << describe(x[i]) << ", " << describe(n[i]) << "): want " << describe(want)
+                    << ", got " << describe(got[i]);
+  }
+  EXPECT_EQ(bad, 0u) << "of " << x.size();
 }
 
 TEST_P(Kernels, Unorm16MatchesScalar) {

@@ -124,6 +124,55 @@ class PowOf {
   float cutoff_;
 };
 
+// detPow() per lane, each lane with its own exponent n (a shininess map's): detPow()'s
+// choice of method made per lane, repeated squaring for whole n in 1..128 (detPowProducts,
+// its cutoff powCutoff(n) per lane) and log2 and exp2 for the others.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V PowLanes(D d, V x, V n) {
+  const hn::RebindToSigned<D> di;
+  using MI = hn::Mask<decltype(di)>;
+  const V one = hn::Set(d, 1.0f);
+  // powByProducts(n) per lane; n is clamped to [0, 128] first so that the conversion is in
+  // range (the lanes it changes are not whole).
+  const auto ni = hn::ConvertTo(di, ClampLow(ClampHigh(n, hn::Set(d, 128.0f)), hn::Zero(d)));
+  const auto whole = hn::And(hn::And(hn::Ge(n, one), hn::Le(n, hn::Set(d, 128.0f))), hn::Eq(hn::ConvertTo(d, ni), n));
+  V r = hn::Zero(d);
+  if (!hn::AllFalse(d, whole)) {
+    const auto above = hn::And(whole, hn::Gt(x, Exp2(d, hn::Div(hn::Set(d, -100.0f), n))));
+    // Each lane's squarings stop where detPowProducts' do (after its top bit), its base then
+    // 1: a lane with a small n would otherwise square into denormals.
+    // p starts at 1, and 1 * base is base exactly: detPowProducts' first set bit.
+    V base = hn::IfThenElse(above, x, one), p = one;
+    auto k = hn::IfThenElseZero(hn::RebindMask(di, above), ni);
+    for (;;) {
+      const MI set = hn::Ne(hn::And(k, hn::Set(di, 1)), hn::Zero(di));
+      p = hn::IfThenElse(hn::RebindMask(d, set), hn::Mul(p, base), p);
+      k = hn::ShiftRight<1>(k);
+      const MI done = hn::Eq(k, hn::Zero(di));
+      if (hn::AllTrue(di, done)) break;
+      base = hn::IfThenElse(hn::RebindMask(d, done), one, hn::Mul(base, base));
+    }
+    r = hn::IfThenElseZero(above, hn::IfThenElse(hn::Lt(x, one), p, one));
+  }
+  if (!hn::AllTrue(d, whole)) {
+    V e = Exp2(d, hn::Mul(n, Log2(d, x)));
+    e = hn::IfThenElse(hn::Lt(x, one), e, one);
+    e = hn::IfThenElse(hn::Gt(x, hn::Zero(d)), e, hn::Zero(d));
+    r = hn::IfThenElse(whole, r, e);
+  }
+  return r;
+}
+
+// PowLanes() with the lanes' exponents bound, called as PowOf is.
+template <class V>
+struct PowLanesOf {
+  V n;
+  template <class D>
+  HWY_INLINE V operator()(D d, V x) const {
+    return PowLanes(d, x, n);
+  }
+};
+
 }  // namespace tessera::simd::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 

@@ -28,6 +28,14 @@ void PowArray(const float* x, float n, float* out, size_t count) {
   for (; i < count; ++i) out[i] = hn::GetLane(pow(d, hn::Set(d, x[i])));
 }
 
+void PowLanesArray(const float* x, const float* n, float* out, size_t count) {
+  const DF d;
+  const size_t lanes = hn::Lanes(d);
+  size_t i = 0;
+  for (; i + lanes <= count; i += lanes) hn::StoreU(PowLanes(d, hn::LoadU(d, x + i), hn::LoadU(d, n + i)), d, out + i);
+  for (; i < count; ++i) out[i] = hn::GetLane(PowLanes(d, hn::Set(d, x[i]), hn::Set(d, n[i])));
+}
+
 template <class F>
 void MapArray(const float* x, float* out, size_t count, F f) {
   const DF d;
@@ -75,6 +83,7 @@ HWY_EXPORT(ShadeArray);
 HWY_EXPORT(TransformVertices);
 HWY_EXPORT(IndicesBelow);
 HWY_EXPORT(PowArray);
+HWY_EXPORT(PowLanesArray);
 HWY_EXPORT(Log2Array);
 HWY_EXPORT(Exp2Array);
 HWY_EXPORT(Unorm16Array);
@@ -113,6 +122,7 @@ struct Table {
       k.transform_vertices = HWY_DISPATCH_TABLE(TransformVertices)[i];
       k.indices_below = HWY_DISPATCH_TABLE(IndicesBelow)[i];
       k.pow_array = HWY_DISPATCH_TABLE(PowArray)[i];
+      k.pow_lanes_array = HWY_DISPATCH_TABLE(PowLanesArray)[i];
       k.log2_array = HWY_DISPATCH_TABLE(Log2Array)[i];
       k.exp2_array = HWY_DISPATCH_TABLE(Exp2Array)[i];
       k.unorm16_array = HWY_DISPATCH_TABLE(Unorm16Array)[i];

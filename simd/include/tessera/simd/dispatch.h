@@ -60,6 +60,8 @@ struct Kernels {
   void (*shade_array)(const ShadeArrays& in, size_t count, uint32_t* rgba);
   // Array forms of the vector math, for tests and benchmarks against the scalar twins.
   void (*pow_array)(const float* x, float n, float* out, size_t count);
+  // detPow(x[i], n[i]): each element with its own exponent (shininess maps).
+  void (*pow_lanes_array)(const float* x, const float* n, float* out, size_t count);
   void (*log2_array)(const float* x, float* out, size_t count);
   void (*exp2_array)(const float* x, float* out, size_t count);
   // unorm16ToFloat() of color.h for each x[i] < 2^16 (the texel scale of the tile kernels).
