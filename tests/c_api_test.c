@@ -719,6 +719,22 @@ static tessera_mesh_desc quadDesc(int32_t material) {
   return m;
 }
 
+/* Adds material md, the quad with it (uv0 u along +x and v down, normals +z) as one instance,
+ * and a directional light along +z. */
+static void addMaterialQuad(tessera_scene* s, const tessera_material_desc* md) {
+  int32_t material = -1;
+  CHECK_OK(tessera_scene_add_material(s, md, &material));
+  static const float uv[] = {0, 1, 1, 1, 1, 0, 0, 0};
+  static const float up[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  tessera_mesh_desc m = quadDesc(material);
+  m.normals = up;
+  m.uv0 = uv;
+  int32_t mesh = -1;
+  CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
+  CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
+  addDirectional(s, 0, 0, 1, 1.0f);
+}
+
 /* ---- A normal map through the C ABI: a quad with uv (u along +x, v down: the image's up is
  * +y) and no tangents, whose material's 1x1 map tilts the normal along u; one directional
  * light along +z gives N.L = the tilted normal's z. normal_maps = 0 ignores the map. */
@@ -731,17 +747,7 @@ static void testNormalMap(tessera_renderer* r) {
   tessera_material_desc_init(&md);
   memcpy(md.base_color, albedo, sizeof albedo);
   md.normal_texture = tex;
-  int32_t material = -1;
-  CHECK_OK(tessera_scene_add_material(s, &md, &material));
-  const float uv[] = {0, 1, 1, 1, 1, 0, 0, 0};
-  const float up[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-  tessera_mesh_desc m = quadDesc(material);
-  m.normals = up;
-  m.uv0 = uv;
-  int32_t mesh = -1;
-  CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
-  CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
-  addDirectional(s, 0, 0, 1, 1.0f);
+  addMaterialQuad(s, &md);
   const double ka = 0.1, kd = 0.8;
   const double x = 230 / 255.0 * 2 - 1, y = 128 / 255.0 * 2 - 1, z = 200 / 255.0 * 2 - 1;
   const double ndotl = z / sqrt(x * x + y * y + z * z);
@@ -766,6 +772,69 @@ static void testNormalMap(tessera_renderer* r) {
       }
     CHECK_EQ_INT(bad, 0);
   }
+  tessera_scene_destroy(s);
+}
+
+/* ---- A shininess map through the C ABI: the quad (uv as above) facing the light along +z
+ * and the eye at (0, 0, 5), so R = +z and R.V = 5 / |eye - p| at every pixel; a 2x1 map
+ * (nearest, clamped) whose G is 255 on the left half and 64 on the right gives the exponent
+ * n = 32 * G / 255 there (channel 1, bias 0, scale 1). */
+static void testShininessMap(tessera_renderer* r) {
+  tessera_scene* s = newScene();
+  const uint8_t texels[8] = {0, 255, 0, 255, 0, 64, 0, 255};
+  const int32_t tex = addLinearTexture(s, texels, 2, 1);
+  const float albedo[4] = {0.3f, 0.2f, 0.1f, 1.0f};
+  tessera_material_desc md;
+  tessera_material_desc_init(&md);
+  memcpy(md.base_color, albedo, sizeof albedo);
+  md.shininess_texture = tex;
+  md.shininess_channel = 1;
+  md.wrap_s = md.wrap_t = TESSERA_WRAP_CLAMP_TO_EDGE;
+  md.mag_linear = md.min_linear = 0;
+  md.mip_filter = TESSERA_MIP_NONE;
+  addMaterialQuad(s, &md);
+  tessera_frame_settings fs;
+  tessera_frame_settings_init(&fs);
+  fs.srgb = 0;
+  fs.ka = 0.1f;
+  fs.kd = 0.2f;
+  fs.ks = 0.7f;
+  fs.shininess = 32.0f;
+  const tessera_camera cam = orthoCamera();
+  tessera_framebuffer fb = frame();
+  CHECK_OK(tessera_render(r, s, &cam, &fs, &fb));
+  int bad = 0, far_from_uniform = 0;
+  for (int py = 4; py < 12; ++py)
+    for (int px = 4; px < 12; ++px) {
+      double x, y;
+      centre(px, py, &x, &y);
+      const double rdotv = 5.0 / sqrt(x * x + y * y + 25.0), n = px < 8 ? 32.0 : 32.0 * 64.0 / 255.0;
+      const uint8_t* p = pixel(px, py);
+      for (int c = 0; c < 3; ++c) {
+        const double want = 255.0 * (0.1 * albedo[c] + albedo[c] * 0.2 + 0.7 * pow(rdotv, n));
+        const double uniform = 255.0 * (0.1 * albedo[c] + albedo[c] * 0.2 + 0.7 * pow(rdotv, 32.0));
+        far_from_uniform += fabs(p[c] - uniform) > 3.0;
+        if (fabs(p[c] - want) > 0.51 && bad++ < 3)
+          fprintf(stderr, "shininess map: pixel (%d,%d) channel %d = %d, want %.3f\n", px, py, c, p[c], want);
+      }
+    }
+  CHECK_EQ_INT(bad, 0);
+  CHECK(far_from_uniform >= 24); /* the right half's exponent shows */
+  md.shininess_texture = 5;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT,
+              "shininess_texture 5 does not exist");
+  md.shininess_texture = tex;
+  md.shininess_channel = 4;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT,
+              "shininess_channel 4 must be 0..3 (RGBA)");
+  md.shininess_channel = 0;
+  md.shininess_texcoord = 2;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT,
+              "shininess_texcoord 2 must be 0 or 1");
+  md.shininess_texcoord = 0;
+  md.shininess_scale = INFINITY;
+  CHECK_FAILS(tessera_scene_add_material(s, &md, NULL), TESSERA_ERROR_INVALID_ARGUMENT,
+              "shininess_bias or shininess_scale is not finite");
   tessera_scene_destroy(s);
 }
 
@@ -836,6 +905,7 @@ int main(void) {
     testDiffuseQuad(r);
     testSpecularTriangle(r);
     testNormalMap(r);
+    testShininessMap(r);
     testGeneratedUv(r, 0);
     testGeneratedUv(r, 1);
     testStructSizes(r);

@@ -24,6 +24,7 @@ expect 2 "unknown option --bogus" -- --bogus
 expect 2 "nothing to do" --
 expect 2 "expected flat|gouraud|phong" -- --shading wobbly -o "$tmp/x.png"
 expect 2 "expected on|off" -- --normal-maps maybe -o "$tmp/x.png"
+expect 2 "expected roughness|off" -- --shininess-map glossy -o "$tmp/x.png"
 expect 2 "expected x,y,z" -- --eye 1,2 -o "$tmp/x.png"
 expect 2 "--width" -- --width 0 -o "$tmp/x.png"
 expect 2 "--width needs a value" -- --width

@@ -10,7 +10,8 @@
 //   GltfFrames/*        every model under <shared>/assets (the .glb when a model has several
 //                       variants, glTF-Draco skipped) at 480x270, auto camera + light at the eye,
 //                       shading x file/forced samplers x cull auto/none (default: a covering
-//                       third of the combinations per isa; long: all), BGRA8 once, padding once.
+//                       third of the combinations per isa; long: all), BGRA8 once, padding once;
+//                       with cull none, the roughness textures as shininess maps.
 //   Threads/*           thread counts 1..16 against the reference
 //   RandomScenes/*      seeded random scenes: clipped, tiny, huge (+-1e7), overlapping and
 //                       degenerate triangles, random textures/samplers/alpha modes/cameras/lights.
@@ -504,11 +505,14 @@ TEST_P(GltfFrames, FastEqualsReference) {
   GltfLoadOptions lo;
   const Status loaded = loadGltf(path, lo, &scene);
   ASSERT_TRUE(loaded.ok()) << loaded.error;
+  // The frames with cull none take the materials' roughness as shininess maps.
+  Scene rough;
+  lo.shininess_from_roughness = true;
+  ASSERT_TRUE(loadGltf(path, lo, &rough).ok());
   const Camera cam = frameScene(scene);
-  scene.lights.clear();
   Light eye;
   eye.position = cam.eye;
-  scene.lights.push_back(eye);
+  for (Scene* s : {&scene, &rough}) s->lights.assign(1, eye);
   const std::vector<Isa> isas = availableIsas();
   Checker checker;
   // k: shading k / 4, forced samplers k % 2, cull (k / 2) % 2. The default run gives isa i the
@@ -527,12 +531,13 @@ TEST_P(GltfFrames, FastEqualsReference) {
     for (size_t i = 0; i < isas.size(); ++i)
       if (kLong || (k + i) % 3 == 0) run.push_back(isas[i]);
     if (run.empty()) continue;
-    const Output ref = renderReference(scene, cam, o, t);
+    const Scene& s = o.cull == CullMode::kNone ? rough : scene;
+    const Output ref = renderReference(s, cam, o, t);
     ASSERT_TRUE(ref.status.ok()) << ref.status.error;
     for (size_t j = 0; j < run.size(); ++j) {
       o.isa = run[j];
       o.tile_size = kLong ? kTiles[(k + j) % 3] : 64;
-      checker.check(ref, scene, cam, o, "model " + GetParam());
+      checker.check(ref, s, cam, o, "model " + GetParam() + (&s == &rough ? " (shininess from roughness)" : ""));
     }
   }
 }
@@ -615,6 +620,13 @@ Material randomMaterial(Rng& rng, int texture_count) {
   if (texture_count > 0 && rng.chance(0.4f)) {  // a normal map (any texture's texels will do)
     m.normal_texture = randomTextureRef(rng, texture_count);
     m.normal_scale = rng.chance(0.2f) ? 1.0f : rng.range(-2.0f, 2.0f);
+  }
+  if (texture_count > 0 && rng.chance(0.35f)) {  // a shininess map: any channel, bias and scale
+    m.shininess_texture = randomTextureRef(rng, texture_count);
+    m.shininess_channel = rng.below(4);
+    const bool plain = rng.chance(0.3f);  // texels 255 give the frame's (often whole) exponent
+    m.shininess_bias = plain ? 0.0f : rng.range(-0.5f, 1.5f);
+    m.shininess_scale = plain ? 1.0f : rng.range(-2.0f, 2.0f);
   }
   if (m.base_color_texture.texture >= 0 && rng.chance(0.25f)) {  // projected, q of any sign
     m.base_color_texture.projected = true;

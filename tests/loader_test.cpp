@@ -834,12 +834,17 @@ tinygltf::Image image(int w, int h, int components, uint8_t seed) {
   return img;
 }
 
-TEST(GltfLoader, MaterialsTexturesSamplers) {
-  Builder b = quadBuilder([](Builder& b, tinygltf::Primitive& p) {
+// The quad with both uv sets and material 0.
+Builder texturedQuadBuilder() {
+  return quadBuilder([](Builder& b, tinygltf::Primitive& p) {
     p.attributes["TEXCOORD_0"] = b.add(std::vector<float>{0, 0, 1, 0, 1, 1, 0, 1}, kF32, kVec2);
     p.attributes["TEXCOORD_1"] = b.add(std::vector<float>{0, 0, 1, 0, 1, 1, 0, 1}, kF32, kVec2);
     p.material = 0;
   });
+}
+
+TEST(GltfLoader, MaterialsTexturesSamplers) {
+  Builder b = texturedQuadBuilder();
   auto& m = b.model();
   m.images.push_back(image(2, 2, 4, 10));  // 0: base colour of material 0, normal of material 1
   m.images.push_back(image(3, 1, 1, 50));  // 1: grey, normal map of material 0
@@ -948,6 +953,44 @@ TEST(GltfLoader, MaterialsTexturesSamplers) {
   opt.srgb = false;
   ASSERT_TRUE(load(tempPath("materials.gltf"), &linear, nullptr, opt).ok());
   EXPECT_FALSE(linear.textures[linear.materials[0].base_color_texture.texture].mips_in_linear_light);
+}
+
+TEST(GltfLoader, ShininessFromRoughness) {
+  Builder b = texturedQuadBuilder();
+  auto& m = b.model();
+  m.images.push_back(image(2, 2, 4, 10));
+  tinygltf::Texture t;
+  t.source = 0;
+  m.textures = {t};
+  tinygltf::Material rough, plain;
+  rough.pbrMetallicRoughness.metallicRoughnessTexture.index = 0;
+  rough.pbrMetallicRoughness.metallicRoughnessTexture.texCoord = 1;
+  rough.pbrMetallicRoughness.roughnessFactor = 0.5;
+  plain.pbrMetallicRoughness.baseColorTexture.index = 0;
+  m.materials = {rough, plain};
+  const std::string path = b.write("roughness.gltf");
+  GltfLoadOptions opt;
+  Scene off, on;
+  ASSERT_TRUE(load(path, &off, nullptr, opt).ok());
+  EXPECT_EQ(off.materials[0].shininess_texture.texture, -1);  // by default the peer's rule
+  EXPECT_EQ(off.textures.size(), 1u);
+  opt.shininess_from_roughness = true;
+  ASSERT_TRUE(load(path, &on, nullptr, opt).ok());
+  const Material& a = on.materials[0];
+  ASSERT_GE(a.shininess_texture.texture, 0);
+  EXPECT_EQ(a.shininess_texture.texcoord, 1);
+  EXPECT_EQ(a.shininess_channel, 1);  // roughness is G
+  EXPECT_EQ(a.shininess_bias, 1.0f);
+  EXPECT_EQ(a.shininess_scale, -0.5f);
+  EXPECT_FALSE(on.textures[size_t(a.shininess_texture.texture)].srgb);  // data, not colour
+  EXPECT_EQ(on.materials[1].shininess_texture.texture, -1);  // no roughness texture
+  // The same image as sRGB colour (material 1) and as linear data (material 0): two textures.
+  EXPECT_EQ(on.textures.size(), 2u);
+  m.materials[0].pbrMetallicRoughness.metallicRoughnessTexture.index = 3;
+  Scene bad;
+  const Status st = load(b.write("roughness_bad.gltf"), &bad, nullptr, opt);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.error.find("metallicRoughnessTexture refers to texture 3"), std::string::npos) << st.error;
 }
 
 TEST(GltfLoader, WarningsForIgnoredFeatures) {

@@ -701,34 +701,44 @@ glm::dvec3 mappedNormal(const NormalMapCase& nc) {
   return glm::normalize(glm::dvec3(m.x, nc.mirror_v ? -m.y : m.y, m.z));
 }
 
-// Largest |byte - 255 * clamp(expected)| of a normal-mapped Phong render against the formula
-// with shading normal n, and the image.
-double normalMapError(const QuadCase& qc, const NormalMapCase& nc, glm::dvec3 n, Image* out = nullptr) {
+// A linear-colour render of scene s with the quad's camera and Phong terms.
+Image renderLinearQuad(const Scene& s, const QuadCase& qc, RenderOptions o) {
   Image im;
   im.rgba.assign(size_t(kS) * kS * 4, 0);
   FramebufferView fb;
   fb.color = im.rgba.data();
   fb.width = fb.height = kS;
   fb.row_stride = kS * 4;
-  RenderOptions o;
   o.srgb = false;
   o.phong = phongParams(qc);
-  o.normal_maps = nc.maps;
-  const Status st = render(normalMappedQuad(qc, nc), orthoCamera(qc.eye), o, fb, &im.stats);
+  const Status st = render(s, orthoCamera(qc.eye), o, fb, &im.stats);
   EXPECT_TRUE(st.ok()) << st.error;
+  return im;
+}
+
+// Largest |byte - 255 * clamp(expected)| of a Phong render of the quad against the formula
+// with shading normal n and exponent n_left on the image's left half, n_right on its right.
+double phongFormulaError(const QuadCase& qc, const Image& im, glm::dvec3 n, double n_left, double n_right) {
   const PhongParams k = phongParams(qc);
   const glm::dvec3 albedo(kAlbedo), ia(qc.ambient);
   double worst = 0;
   for (int y = 0; y < kS; ++y)
     for (int x = 0; x < kS; ++x) {
-      const TermsD t = phongD(modelLights(qc.lights), k.kd, k.ks, k.shininess, pixelWorld(x, y), n,
-                              glm::dvec3(qc.eye));
+      const TermsD t = phongD(modelLights(qc.lights), k.kd, k.ks, x < kS / 2 ? n_left : n_right, pixelWorld(x, y),
+                              n, glm::dvec3(qc.eye));
       const glm::dvec3 want = double(k.ka) * ia * albedo + albedo * t.d + t.s;
       for (int c = 0; c < 3; ++c)
         worst = std::max(worst, std::abs(im.px(x, y)[c] - 255.0 * std::clamp(want[c], 0.0, 1.0)));
     }
-  if (out) *out = std::move(im);
   return worst;
+}
+
+// phongFormulaError of a normal-mapped render against shading normal n.
+double normalMapError(const QuadCase& qc, const NormalMapCase& nc, glm::dvec3 n) {
+  RenderOptions o;
+  o.normal_maps = nc.maps;
+  const Image im = renderLinearQuad(normalMappedQuad(qc, nc), qc, o);
+  return phongFormulaError(qc, im, n, qc.shininess, qc.shininess);
 }
 
 TEST(Tangents, FollowUAndKeepTheMappingsHandedness) {
@@ -773,6 +783,87 @@ TEST(PhongRender, NormalMapTiltsTheNormalInTangentSpace) {
   EXPECT_LE(normalMapError(qc, off, {0, 0, 1}), kTolerance);
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Shininess maps on the quad: a 2x1 map (nearest, clamped) across u = x / kS, so that the left
+// half of the image takes texel 0's exponent and the right half texel 1's.
+
+struct ShininessMapCase {
+  uint8_t left[4], right[4];  // the two texels, RGBA
+  int channel;
+  float bias, scale;
+};
+
+Scene shininessMappedQuad(const QuadCase& qc, const ShininessMapCase& sc) {
+  Scene s = quadScene(qc);
+  Primitive& p = s.meshes[0].primitives[0];
+  for (const glm::vec3& c : p.positions) p.uv0.push_back({c.x / kS, 1.0f - c.y / kS});
+  std::vector<uint8_t> rgba(sc.left, sc.left + 4);
+  rgba.insert(rgba.end(), sc.right, sc.right + 4);
+  Texture t;
+  EXPECT_TRUE(makeTexture(rgba.data(), 2, 1, /*srgb=*/false, false, "shininess", &t).ok());
+  s.textures.push_back(std::move(t));
+  Material& m = s.materials[0];
+  m.shininess_texture.texture = 0;
+  m.shininess_texture.sampler = {Wrap::kClampToEdge, Wrap::kClampToEdge, false, false, MipFilter::kNone};
+  m.shininess_channel = sc.channel;
+  m.shininess_bias = sc.bias;
+  m.shininess_scale = sc.scale;
+  return s;
+}
+
+Image renderShininessQuad(const Scene& s, const QuadCase& qc, Shading mode, RenderPath path) {
+  RenderOptions o;
+  o.shading = mode;
+  o.path = path;
+  return renderLinearQuad(s, qc, o);
+}
+
+// phongFormulaError with the quad's own normal.
+double shininessError(const QuadCase& qc, const Image& im, double n_left, double n_right) {
+  return phongFormulaError(qc, im, {0, 0, 1}, n_left, n_right);
+}
+
+TEST(PhongRender, ShininessMapSetsTheExponentPerPixel) {
+  // A light above the quad's middle, the eye beside it: a highlight wide enough that the
+  // exponent shows on both halves.
+  QuadCase qc{"shininess", {pointLight({24, 36, 40}, {0.9f, 0.9f, 0.9f}, {1, 0, 0})}, {40, 30, 50}};
+  qc.shininess = 32.0f;
+  const double n = qc.shininess;
+  // A grey exponent map (R): 255 -> n, 64 -> n * 64/255 (not whole: log2 and exp2).
+  const ShininessMapCase grey{{255, 0, 0, 255}, {64, 0, 0, 255}, 0, 0.0f, 1.0f};
+  // glTF's roughness (G, bias 1, scale -0.8): 0 -> n, 191 -> n * (1 - 0.8 * 191/255).
+  const ShininessMapCase rough{{0, 0, 0, 255}, {0, 191, 0, 255}, 1, 1.0f, -0.8f};
+  // Alpha (scale 4): 8 -> n * 4 * 8/255 (about 4, not whole), 255 -> 4n = 128 (whole, the
+  // largest by repeated squaring).
+  const ShininessMapCase alpha{{0, 0, 0, 8}, {0, 0, 0, 255}, 3, 0.0f, 4.0f};
+  const double rough_right = n * (1.0 - 0.8 * 191.0 / 255.0), alpha_left = n * 4.0 * 8.0 / 255.0;
+  const Scene plain = quadScene(qc);
+  for (RenderPath path : {RenderPath::kReference, RenderPath::kFast}) {
+    const char* name = path == RenderPath::kFast ? "fast" : "reference";
+    const Image unmapped = renderShininessQuad(plain, qc, Shading::kPhong, path);
+    EXPECT_LE(shininessError(qc, unmapped, n, n), kTolerance) << name;
+    const Image g = renderShininessQuad(shininessMappedQuad(qc, grey), qc, Shading::kPhong, path);
+    EXPECT_LE(shininessError(qc, g, n, n * 64.0 / 255.0), kTolerance) << name;
+    const Image r = renderShininessQuad(shininessMappedQuad(qc, rough), qc, Shading::kPhong, path);
+    EXPECT_LE(shininessError(qc, r, n, rough_right), kTolerance) << name;
+    const Image a = renderShininessQuad(shininessMappedQuad(qc, alpha), qc, Shading::kPhong, path);
+    EXPECT_LE(shininessError(qc, a, alpha_left, n * 4.0), kTolerance) << name;
+    // The exponents are real: the frame's own is far off on the mapped halves.
+    EXPECT_GT(shininessError(qc, g, n, n), 20.0) << name;
+    EXPECT_GT(shininessError(qc, r, n, n), 20.0) << name;
+    // A texel that maps to the frame's exponent gives its very bytes (left halves).
+    for (const Image* im : {&g, &r})
+      for (int y = 0; y < kS; ++y)
+        for (int x = 0; x < kS / 2; ++x)
+          ASSERT_EQ(std::memcmp(im->px(x, y), unmapped.px(x, y), 4), 0) << name << " " << x << "," << y;
+    // Flat and Gouraud shading light per face or vertex: the map is not read.
+    for (Shading mode : {Shading::kFlat, Shading::kGouraud})
+      EXPECT_EQ(renderShininessQuad(shininessMappedQuad(qc, grey), qc, mode, path).rgba,
+                renderShininessQuad(plain, qc, mode, path).rgba)
+          << name << " " << modeName(mode);
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
 // Projective texturing on the quad: a projector above it, looking down at an angle, throws an

@@ -297,6 +297,17 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
                  m.normal_texcoord);
   if (!std::isfinite(m.normal_scale))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: normal_scale is not finite", fn);
+  if (m.shininess_texture < -1 || m.shininess_texture >= int32_t(scene.textures.size()))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_texture %d does not exist (%zu textures)",
+                 fn, m.shininess_texture, scene.textures.size());
+  if (!inRange(m.shininess_texcoord, 0, 1))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_texcoord %d must be 0 or 1", fn,
+                 m.shininess_texcoord);
+  if (!inRange(m.shininess_channel, 0, 3))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_channel %d must be 0..3 (RGBA)", fn,
+                 m.shininess_channel);
+  if (!std::isfinite(m.shininess_bias) || !std::isfinite(m.shininess_scale))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_bias or shininess_scale is not finite", fn);
   if (!inRange(m.projected, 0, 1))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: projected %d must be 0 or 1", fn, m.projected);
   if (!inRange(m.wrap_s, 0, 2) || !inRange(m.wrap_t, 0, 2))
@@ -325,6 +336,10 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
   mat.base_color_texture.projector = glm::make_mat4(m.projector);
   mat.normal_texture = {m.normal_texture, m.normal_texcoord, smp};
   mat.normal_scale = m.normal_scale;
+  mat.shininess_texture = {m.shininess_texture, m.shininess_texcoord, smp};
+  mat.shininess_channel = m.shininess_channel;
+  mat.shininess_bias = m.shininess_bias;
+  mat.shininess_scale = m.shininess_scale;
   mat.double_sided = m.double_sided != 0;
   const tessera::AlphaMode modes[] = {tessera::AlphaMode::kOpaque, tessera::AlphaMode::kMask,
                                       tessera::AlphaMode::kBlend};
@@ -607,6 +622,10 @@ tessera_status tessera_scene_load_gltf(tessera_scene* scene, const char* path, c
     tessera::GltfLoadOptions lo;
     lo.crease_degrees = o.crease_degrees;
     lo.srgb = o.srgb != 0;
+    if (!(o.shininess_from_roughness == 0 || o.shininess_from_roughness == 1))
+      return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_from_roughness %d must be 0 or 1", fn,
+                   o.shininess_from_roughness);
+    lo.shininess_from_roughness = o.shininess_from_roughness != 0;
     tessera::Scene loaded;
     std::vector<std::string> warnings;
     Status s = tessera::loadGltf(path, lo, &loaded, &warnings);

@@ -270,7 +270,7 @@ struct FastArena {
   Scratch<VertexJob> vertex_jobs;
   Scratch<Chunk> chunks;
   Scratch<uint8_t> codes;          // cull codes of a batch of chunks, kChunkTriangles per chunk
-  Scratch<simd::TextureView> views;
+  Scratch<DrawViews> views;
   Scratch<simd::DrawParams> params;
   std::unique_ptr<tbb::task_arena> workers;
   int worker_count = 0;
@@ -315,16 +315,13 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
   arena.tile_shaded.assign(tile_count, 0);
   const bool stream = fb.row_stride * size_t(fb.height) > kStreamFrameBytes;
 
-  Scratch<simd::TextureView>& views = arena.views;
+  Scratch<DrawViews>& views = arena.views;
   Scratch<simd::DrawParams>& params = arena.params;
-  views.resize(2 * draws.size());  // per draw: its base colour texture's, its normal map's
+  views.resize(draws.size());
   params.resize(draws.size());
   for (size_t i = 0; i < draws.size(); ++i) {
-    const Draw& d = draws[i];
-    if (d.texture >= 0) views[2 * i] = textureView(frame, scene, d);
-    if (d.normal_texture >= 0) views[2 * i + 1] = normalTextureView(frame, d);
-    params[i] = drawParams(frame, d, d.texture >= 0 ? &views[2 * i] : nullptr,
-                           d.normal_texture >= 0 ? &views[2 * i + 1] : nullptr);
+    views[i] = DrawViews(frame, scene, draws[i]);
+    params[i] = drawParams(frame, draws[i], views[i]);
   }
 
   // Threads: tiles are independent, each owned by one worker while its bin runs, so no

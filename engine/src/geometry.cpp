@@ -1,5 +1,6 @@
 // Geometry stage: validates the scene for a frame, orders the draws, transforms vertices and
 // evaluates per-vertex (Gouraud) and per-face (flat) lighting.
+#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -119,18 +120,25 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
     if (scene.textures[t].levels.empty())
       return Status::failure("texture " + std::to_string(t) + " has no image (use makeTexture)");
   for (size_t m = 0; m < scene.materials.size(); ++m) {
-    for (const TextureRef* ref : {&scene.materials[m].base_color_texture, &scene.materials[m].normal_texture}) {
-      const char* what = ref == &scene.materials[m].normal_texture ? "normal texture " : "texture ";
+    const Material& mat = scene.materials[m];
+    for (const TextureRef* ref : {&mat.base_color_texture, &mat.normal_texture, &mat.shininess_texture}) {
+      const char* what = ref == &mat.normal_texture      ? "normal texture "
+                         : ref == &mat.shininess_texture ? "shininess texture "
+                                                         : "texture ";
       if (ref->texture < -1 || ref->texture >= int(scene.textures.size()))
         return Status::failure("material " + std::to_string(m) + ": " + what + std::to_string(ref->texture) +
                                " does not exist");
       if (ref->texcoord < 0 || ref->texcoord > 1)
         return Status::failure("material " + std::to_string(m) + ": " + what + "texcoord must be 0 or 1");
     }
-    if (!std::isfinite(scene.materials[m].normal_scale))
+    if (!std::isfinite(mat.normal_scale))
       return Status::failure("material " + std::to_string(m) + ": normal_scale is not finite");
-    if (scene.materials[m].normal_texture.projected)
-      return Status::failure("material " + std::to_string(m) + ": a normal map cannot be projected");
+    if (mat.normal_texture.projected || mat.shininess_texture.projected)
+      return Status::failure("material " + std::to_string(m) + ": only the base colour texture can be projected");
+    if (mat.shininess_channel < 0 || mat.shininess_channel > 3)
+      return Status::failure("material " + std::to_string(m) + ": shininess_channel must be 0..3 (RGBA)");
+    if (!std::isfinite(mat.shininess_bias) || !std::isfinite(mat.shininess_scale))
+      return Status::failure("material " + std::to_string(m) + ": shininess_bias or shininess_scale is not finite");
   }
 
   // Reuse the previous frame's tables (steady rendering allocates nothing).
@@ -221,6 +229,13 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
         d.normal_texcoord = normal.texcoord;
         d.normal_sampler = samplerFor(normal.sampler, options);
       }
+      const TextureRef& shininess = d.material->shininess_texture;
+      if (options.shading == Shading::kPhong && shininess.texture >= 0 &&
+          !(shininess.texcoord == 0 ? prim.uv0 : prim.uv1).empty()) {
+        d.shininess_texture = shininess.texture;
+        d.shininess_texcoord = shininess.texcoord;
+        d.shininess_sampler = samplerFor(shininess.sampler, options);
+      }
       (d.material->alpha_mode == AlphaMode::kBlend ? blended : *draws).push_back(d);
     }
   }
@@ -244,17 +259,17 @@ simd::TextureView viewOf(const Frame& frame, int texture, const uint32_t* rgb_lu
 
 }  // namespace
 
-simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw) {
-  const bool srgb = scene.textures[draw.texture].srgb && frame.srgb;
-  return viewOf(frame, draw.texture, srgb ? simd::srgbDecodeTable() : simd::linearDecodeTable(), draw.sampler);
+DrawViews::DrawViews(const Frame& frame, const Scene& scene, const Draw& draw) {
+  const uint32_t* linear = simd::linearDecodeTable();
+  if (draw.texture >= 0) {
+    const bool srgb = scene.textures[draw.texture].srgb && frame.srgb;
+    base = viewOf(frame, draw.texture, srgb ? simd::srgbDecodeTable() : linear, draw.sampler);
+  }
+  if (draw.normal_texture >= 0) normal = viewOf(frame, draw.normal_texture, linear, draw.normal_sampler);
+  if (draw.shininess_texture >= 0) shininess = viewOf(frame, draw.shininess_texture, linear, draw.shininess_sampler);
 }
 
-simd::TextureView normalTextureView(const Frame& frame, const Draw& draw) {
-  return viewOf(frame, draw.normal_texture, simd::linearDecodeTable(), draw.normal_sampler);
-}
-
-simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture,
-                            const simd::TextureView* normal_texture) {
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const DrawViews& views) {
   simd::DrawParams p;
   p.shading = frame.shading == Shading::kFlat ? simd::ShadingMode::kFlat
               : frame.shading == Shading::kGouraud ? simd::ShadingMode::kGouraud
@@ -270,12 +285,17 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::Te
   for (int c = 0; c < 4; ++c) p.base_color[c] = m.base_color[c];
   for (int c = 0; c < 3; ++c) p.ambient_ka[c] = frame.ambient_ka[c];
   p.lighting = &frame.lighting;
-  p.texture = texture;
+  p.texture = draw.texture >= 0 ? &views.base : nullptr;
   p.uv_varying = draw.projected ? projectedSlot(frame) : draw.texcoord == 0 ? kUv0 : kUv1;
   p.uv_projected = draw.projected;
-  p.normal_texture = normal_texture;
+  p.normal_texture = draw.normal_texture >= 0 ? &views.normal : nullptr;
   p.normal_uv_varying = draw.normal_texcoord == 0 ? kUv0 : kUv1;
   p.normal_scale = m.normal_scale;
+  p.shininess_texture = draw.shininess_texture >= 0 ? &views.shininess : nullptr;
+  p.shininess_uv_varying = draw.shininess_texcoord == 0 ? kUv0 : kUv1;
+  p.shininess_channel = m.shininess_channel;
+  p.shininess_bias = m.shininess_bias;
+  p.shininess_scale = m.shininess_scale;
   return p;
 }
 
@@ -409,6 +429,7 @@ void transformToRecords(const Frame& frame, const Draw& draw, size_t first, size
   simd::VertexRecords out;
   out.setup = records;
   out.screen = screen;
+  assert(list.count <= simd::kMaxSetupSlots && "setupFromRecords() allows these");
   out.slot_count = list.count;
   for (uint32_t k = 0; k < list.count; ++k) out.slots[k] = list.slots[k];
   kernels.transform_vertices(u, in, last - first, out);

@@ -881,6 +881,16 @@ Status Loader::convertMaterials(Scene* scene) {
                    /*srgb=*/false, &m.normal_texture);
     if (!s.ok()) return s;
     m.normal_scale = static_cast<float>(normal.scale);
+    if (options_.shininess_from_roughness) {
+      const auto& mr = gm.pbrMetallicRoughness.metallicRoughnessTexture;
+      s = textureRef(material_index, "metallicRoughnessTexture", mr.index, mr.texCoord,
+                     /*srgb=*/false, &m.shininess_texture);
+      if (!s.ok()) return s;
+      m.shininess_channel = 1;  // roughness is G
+      m.shininess_bias = 1.0f;
+      m.shininess_scale = -static_cast<float>(gm.pbrMetallicRoughness.roughnessFactor);
+      if (!std::isfinite(m.shininess_scale)) return Status::failure(label + " has a non-finite roughnessFactor");
+    }
     m.double_sided = gm.doubleSided;
     if (gm.alphaMode == "OPAQUE" || gm.alphaMode.empty()) {
       m.alpha_mode = AlphaMode::kOpaque;

@@ -124,6 +124,11 @@ struct Draw {
   int normal_texture = -1;
   int normal_texcoord = 0;
   simd::SamplerState normal_sampler;
+  // Phong shading's shininess map: texture index or -1 (none, or the primitive lacks the
+  // texcoord set), its texcoord set and sampler.
+  int shininess_texture = -1;
+  int shininess_texcoord = 0;
+  simd::SamplerState shininess_sampler;
 };
 
 // The frame's uniforms: what every stage needs besides the draw.
@@ -164,14 +169,16 @@ inline bool indicesInRange(const uint32_t* indices, size_t count, size_t vertice
                  : simd::indicesBelow(indices, count, uint32_t(vertices));
 }
 
-// The texture views of a draw: its base colour texture's, and its normal map's (linear data).
-simd::TextureView textureView(const Frame& frame, const Scene& scene, const Draw& draw);
-simd::TextureView normalTextureView(const Frame& frame, const Draw& draw);
+// A draw's texture views, those it has: its base colour texture's, its normal map's and its
+// shininess map's (linear data).
+struct DrawViews {
+  simd::TextureView base, normal, shininess;
+  DrawViews() = default;
+  DrawViews(const Frame& frame, const Scene& scene, const Draw& draw);
+};
 
-// The pixel computation's parameters for a draw; `texture` and `normal_texture` (the draw's
-// views, or null when it has none) must outlive them.
-simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const simd::TextureView* texture,
-                            const simd::TextureView* normal_texture);
+// The pixel computation's parameters for a draw; `views` must outlive them.
+simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const DrawViews& views);
 
 // Perspective divide, viewport and 16.8 snap of v (fills sx, sy, z, q).
 void projectVertex(const Frame& frame, ClipVertex* v);
@@ -228,9 +235,11 @@ void setupRecord(const ClipVertex& v, const VaryingList& list, float* out);
 // Whether a draw's set-up can read set-up records instead of full vertices: Phong shading,
 // without a normal map or a projected texture (flat lighting reads the unclipped vertices'
 // world positions, and Gouraud's varyings, the tangents and projected uv are made after the
-// vertex kernel).
+// vertex kernel), and at most simd::kMaxSetupSlots varyings (not both uv sets and colour: a
+// shininess map on the uv set the base colour texture does not read).
 inline bool setupFromRecords(const Frame& frame, const Draw& draw) {
-  return frame.shading == Shading::kPhong && draw.normal_texture < 0 && !draw.projected;
+  return frame.shading == Shading::kPhong && draw.normal_texture < 0 && !draw.projected &&
+         size_t(__builtin_popcount(varyingMask(frame, draw))) <= simd::kMaxSetupSlots;
 }
 
 // Sets up the triangle with set-up records (a, b, c) (post-clip, w > 0). Returns false when

@@ -46,11 +46,8 @@ void renderReference(ReferenceScratch& scratch, const Scene& scene, const Frame&
   SetupCounts counts;
   Stopwatch clock;
   for (const Draw& draw : draws) {
-    simd::TextureView view{}, normal_view{};
-    if (draw.texture >= 0) view = textureView(frame, scene, draw);
-    if (draw.normal_texture >= 0) normal_view = normalTextureView(frame, draw);
-    const simd::DrawParams params = drawParams(frame, draw, draw.texture >= 0 ? &view : nullptr,
-                                               draw.normal_texture >= 0 ? &normal_view : nullptr);
+    const DrawViews views(frame, scene, draw);
+    const simd::DrawParams params = drawParams(frame, draw, views);
     const size_t vertex_count = draw.prim->positions.size();
     scratch.verts.resize(vertex_count);
     clock.lap();

@@ -45,6 +45,7 @@ uint32_t varyingMask(const Frame& frame, const Draw& draw) {
   if (draw.texture >= 0)
     m |= draw.projected ? bits(projectedSlot(frame), 3) : bits(draw.texcoord == 0 ? kUv0 : kUv1, 2);
   if (draw.normal_texture >= 0) m |= bits(kTangent, 4) | bits(draw.normal_texcoord == 0 ? kUv0 : kUv1, 2);
+  if (draw.shininess_texture >= 0) m |= bits(draw.shininess_texcoord == 0 ? kUv0 : kUv1, 2);
   if (draw.has_color) m |= bits(kColor, 4);
   return m;
 }

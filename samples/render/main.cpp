@@ -47,6 +47,9 @@ With no scene, renders the built-in demo scene.
   --cull auto|back|none    auto = per material doubleSided (auto)
   --linear                 no sRGB conversion (texel bytes used as they are)
   --normal-maps on|off     Phong shading with the materials' normal maps (on; the peer: off)
+  --shininess-map off|roughness
+                           glTF files: each material's roughness texture sets the Phong
+                           exponent per pixel, shininess x (1 - roughness) (off)
   --crease DEG             crease angle for generated normals (60; 180 = smooth)
   --uv-map planar|cylindrical|spherical
                            replace every primitive's uv0 by generated coordinates fitted
@@ -99,6 +102,7 @@ struct Options {
   bool has_attenuation = false;
   glm::vec3 attenuation{1, 0, 0};
   float crease = 60.0f;
+  bool shininess_from_roughness = false;
   int uv_map = -1;  // a tessera::UvMapping, or -1: the scene's own uv
   int frames = 0;
   int turntable = 0;
@@ -239,6 +243,8 @@ void parseArgs(const std::vector<std::string>& args, bool job_line, Options* out
     else if (!std::strcmp(a, "--linear")) o.render.srgb = false;
     else if (!std::strcmp(a, "--normal-maps"))
       o.render.normal_maps = parseChoice<bool>(value(), a, {{"on", true}, {"off", false}});
+    else if (!std::strcmp(a, "--shininess-map"))
+      o.shininess_from_roughness = parseChoice<bool>(value(), a, {{"roughness", true}, {"off", false}});
     else if (!std::strcmp(a, "--uv-map"))
       o.uv_map = parseChoice<int>(value(), a, {{"planar", int(UvMapping::kPlanar)}, {"cylindrical", int(UvMapping::kCylindrical)}, {"spherical", int(UvMapping::kSpherical)}});
     else if (!std::strcmp(a, "--crease")) {
@@ -348,11 +354,13 @@ struct LoadedScene {
   std::string error;            // load failure, reported to every line that uses it
 };
 
-// Scenes that load differently get different keys (crease angle, colour mode and generated
-// uv matter).
+// Scenes that load differently get different keys (crease angle, colour mode, shininess
+// maps and generated uv matter).
 std::string sceneKey(const Options& o) {
   const std::string mode = (o.render.srgb ? ":srgb" : ":linear") + (o.uv_map >= 0 ? ":uv " + std::to_string(o.uv_map) : "");
-  if (!o.scene_path.empty()) return "file:" + o.scene_path + mode + ":crease " + std::to_string(o.crease);
+  if (!o.scene_path.empty())
+    return "file:" + o.scene_path + mode + ":crease " + std::to_string(o.crease) +
+           (o.shininess_from_roughness ? ":shininess-map" : "");
   if (o.sphere) return "sphere:" + std::to_string(o.sphere) + mode;
   if (o.grid) return "grid:" + std::to_string(o.grid) + mode;
   return "demo";
@@ -366,6 +374,7 @@ std::unique_ptr<LoadedScene> loadScene(const Options& o, const std::string& wher
     GltfLoadOptions lo;
     lo.crease_degrees = o.crease;
     lo.srgb = o.render.srgb;
+    lo.shininess_from_roughness = o.shininess_from_roughness;
     std::vector<std::string> warnings;
     Status s = loadGltf(o.scene_path, lo, &ls->scene, &warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "%s: warning: %s\n", where.c_str(), w.c_str());

@@ -127,6 +127,18 @@ HWY_NOINLINE void ProjectedTextureCoords(D d, const Tri& tri, const Perspective<
   TextureCoords<true>(d, tri, at, view, k, px, py, quads_in_lanes, u, v, lod8);
 }
 
+// A map's filtered texels (kChannels of RGBA) in the lanes in `pass`: sampled with its own
+// uv set k and its own LOD, as the base colour texture is (normal and shininess maps).
+template <size_t kChannels, class D, class Tri>
+HWY_INLINE void SampleMap(D d, const Tri& tri, const Perspective<D, Tri>& at, const TextureView& map, int32_t k,
+                          hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py, hn::Mask<D> pass,
+                          bool quads_in_lanes, hn::Vec<hn::RebindToUnsigned<D>> texel[4]) {
+  hn::Vec<D> u, v;
+  hn::Vec<hn::RebindToSigned<D>> lod8;
+  TextureCoords<false>(d, tri, at, map, k, px, py, quads_in_lanes, &u, &v, &lod8);
+  SampleTexture<kChannels>(d, map, TexelDecode(map), u, v, lod8, pass, texel);
+}
+
 // Normal-mapped draws: the unit normals n of the lanes in `pass` perturbed by the map
 // (perturbNormal). Out of line: inlined, its second fetch made every draw's resolve larger
 // (one thread, draws without maps: sphere 64 and Duck 2 % slower).
@@ -134,19 +146,34 @@ template <class D, class Tri>
 HWY_NOINLINE void MappedNormal(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
                                hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                hn::Mask<D> pass, bool quads_in_lanes, hn::Vec<D> n[3]) {
-  TESSERA_TAGS(D);
   using VF = hn::Vec<D>;
-  const TextureView& map = *p.normal_texture;
-  VF u, v;
-  hn::Vec<decltype(di)> lod8;
-  TextureCoords<false>(d, tri, at, map, p.normal_uv_varying, px, py, quads_in_lanes, &u, &v, &lod8);
-  hn::Vec<decltype(du)> texel[4];
-  SampleTexture<3>(d, map, TexelDecode(map), u, v, lod8, pass, texel);
+  hn::Vec<hn::RebindToUnsigned<D>> texel[4];
+  SampleMap<3>(d, tri, at, *p.normal_texture, p.normal_uv_varying, px, py, pass, quads_in_lanes, texel);
   const VF m[3] = {Unorm16ToFloat(d, texel[0]), Unorm16ToFloat(d, texel[1]), Unorm16ToFloat(d, texel[2])};
   VF tangent[4];
   for (int c = 0; c < 4; ++c) tangent[c] = at.varying(d, tri, size_t(kTangent + c));
   const VF geometric[3] = {n[0], n[1], n[2]};
   PerturbNormal(d, geometric, tangent, m, p.normal_scale, n);
+}
+
+// Phong lighting of draws with a shininess map: each lane's exponent from the map
+// (mappedShininess). Out of line, as MappedNormal.
+template <class D, class Tri>
+HWY_NOINLINE void ShininessMappedLight(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
+                                       hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                       hn::Mask<D> pass, bool quads_in_lanes, const hn::Vec<D> pos[3],
+                                       const hn::Vec<D> n[3], hn::Vec<D> dl[3], hn::Vec<D> sl[3]) {
+  using VF = hn::Vec<D>;
+  const TextureView& map = *p.shininess_texture;
+  const int32_t k = p.shininess_uv_varying;
+  hn::Vec<hn::RebindToUnsigned<D>> texel[4];
+  if (p.shininess_channel == 3)
+    SampleMap<4>(d, tri, at, map, k, px, py, pass, quads_in_lanes, texel);
+  else
+    SampleMap<3>(d, tri, at, map, k, px, py, pass, quads_in_lanes, texel);
+  const VF m = Unorm16ToFloat(d, texel[p.shininess_channel]);
+  const PowLanesOf<VF> pow{MappedShininess(d, p.lighting->shininess, m, p.shininess_bias, p.shininess_scale)};
+  PhongLight(d, *p.lighting, pow, pos, n, dl, sl);
 }
 
 // D and S of the lanes in `pass` at pixels (px, py): flat, Gouraud or Phong. quads_in_lanes:
@@ -193,7 +220,10 @@ HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at
         const MF back = tri.backFacing(d);
         for (VF& c : n) c = hn::IfThenElse(back, hn::Neg(c), c);
       }
-      PhongLight(d, *p.lighting, pow, pos, n, f->dl, f->sl);
+      if (p.shininess_texture)
+        ShininessMappedLight(d, tri, at, p, px, py, pass, quads_in_lanes, pos, n, f->dl, f->sl);
+      else
+        PhongLight(d, *p.lighting, pow, pos, n, f->dl, f->sl);
       break;
     }
   }

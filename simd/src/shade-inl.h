@@ -48,11 +48,19 @@ HWY_INLINE void PerturbNormal(D d, const V n[3], const V tangent[4], const V m[3
   Normalize3(d, out);
 }
 
+// mappedShininess() of shade.h per lane.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V MappedShininess(D d, float shininess, V m, float bias, float scale) {
+  const V s = hn::Add(hn::Set(d, bias), hn::Mul(hn::Set(d, scale), m));
+  return hn::Mul(hn::Set(d, shininess), ClampLow(s, hn::Zero(d)));
+}
+
 // D and S (RGB) at positions p with unit normals n: phongLight() of shade.h per lane. pow is
 // PowOf(lp.shininess), made by the caller once for many vectors (its cutoff is a division
-// and a scalar exp2: made per vector, they were 6 % of a textured frame's resolve).
-template <class D, class V = hn::Vec<D>>
-HWY_INLINE void PhongLight(D d, const LightingParams& lp, const PowOf& pow, const V p[3], const V n[3],
+// and a scalar exp2: made per vector, they were 6 % of a textured frame's resolve), or a
+// shininess map's PowLanesOf (then lp.shininess is not read).
+template <class D, class Pow, class V = hn::Vec<D>>
+HWY_INLINE void PhongLight(D d, const LightingParams& lp, const Pow& pow, const V p[3], const V n[3],
                            V d_out[3], V s_out[3]) {
   const V one = hn::Set(d, 1.0f);
   // The view vector, normalised as Normalize3 does; its squared length and length are kept

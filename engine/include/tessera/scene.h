@@ -94,6 +94,15 @@ struct Material {
   // Perturbs Phong shading's normal on primitives with tangents (generateTangents).
   TextureRef normal_texture;
   float normal_scale = 1.0f;    // scales the map's x and y
+  // Shininess map (linear data): Phong shading's exponent per pixel,
+  //   n = shininess * max(shininess_bias + shininess_scale * texel[shininess_channel], 0)
+  // with `shininess` the frame's (PhongParams) and the channel 0..3 = RGBA in [0, 1]. A grey
+  // exponent map: bias 0, scale 1. glTF's roughness (GltfLoadOptions::shininess_from_roughness):
+  // the metallicRoughness texture's G, bias 1, scale -roughnessFactor.
+  TextureRef shininess_texture;
+  int shininess_channel = 0;
+  float shininess_bias = 0.0f;
+  float shininess_scale = 1.0f;
   bool double_sided = false;    // false: back faces are culled (CullMode::kAuto)
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha_cutoff = 0.5f;    // kMask: fragments with alpha < cutoff are discarded

@@ -319,6 +319,14 @@ typedef struct tessera_material_desc {
   int32_t projected;          /* 0; 1: base_color_texture is projected: sampled at (s/q, t/q),
                                  (s, t, r, q) = projector * (world position, 1), per pixel */
   float projector[16];        /* column-major 4x4; identity */
+  int32_t shininess_texture;  /* -1 (none) or an added texture (linear, srgb 0), read with the
+                                 sampler fields above: Phong shading's exponent per pixel,
+                                 n = shininess * max(shininess_bias + shininess_scale * c, 0),
+                                 c the texel's channel shininess_channel in [0, 1] */
+  int32_t shininess_texcoord; /* 0: uv0, 1: uv1 */
+  int32_t shininess_channel;  /* 0..3: R, G, B, A; 0 */
+  float shininess_bias;       /* 0 */
+  float shininess_scale;      /* 1 */
 } tessera_material_desc;
 
 typedef struct tessera_texture_desc {
@@ -344,6 +352,8 @@ typedef struct tessera_gltf_options {
   uint32_t struct_size;  /* required */
   float crease_degrees;  /* 60: for primitives without normals */
   int32_t srgb;          /* 1: the colour mode the scene will be rendered in */
+  int32_t shininess_from_roughness; /* 0; 1: materials' roughness textures become shininess
+                                       maps (GltfLoadOptions::shininess_from_roughness) */
 } tessera_gltf_options;
 
 typedef struct tessera_scene_info {
@@ -493,6 +503,8 @@ static inline void tessera_material_desc_init(tessera_material_desc* m) {
   m->normal_texture = -1;
   m->normal_scale = 1.0f;
   m->projector[0] = m->projector[5] = m->projector[10] = m->projector[15] = 1.0f;
+  m->shininess_texture = -1;
+  m->shininess_scale = 1.0f;
 }
 
 static inline void tessera_texture_desc_init(tessera_texture_desc* t) {

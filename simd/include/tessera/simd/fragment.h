@@ -5,7 +5,8 @@
 //   texture   : uv at the 2x2 quad's pixels -> derivatives -> LOD -> filtered texel
 //   albedo    : base colour factor * texel * vertex colour; alpha test
 //   lighting  : D and S from the face (flat), the vertices (Gouraud) or the pixel (Phong,
-//               its normal perturbed by the normal map when the draw has one)
+//               its normal perturbed by the normal map and its exponent from the
+//               shininess map when the draw has them)
 //   colour    : Ia*ka*albedo + albedo*D + S, blend, encode to 8 bits
 // Does not allocate.
 #pragma once
@@ -121,7 +122,15 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
       }
       if (t.back_facing && p.flip_back_normals)
         for (float& c : n) c = -c;
-      phongLight(*p.lighting, pos, n, d, s);
+      if (p.shininess_texture) {
+        const Texel16 texel = fragmentTexel(t, *p.shininess_texture, p.shininess_uv_varying, false, px, py);
+        LightingParams lp = *p.lighting;
+        lp.shininess = mappedShininess(lp.shininess, unorm16ToFloat(texel.c[p.shininess_channel]),
+                                       p.shininess_bias, p.shininess_scale);
+        phongLight(lp, pos, n, d, s);
+      } else {
+        phongLight(*p.lighting, pos, n, d, s);
+      }
       break;
     }
   }

@@ -90,6 +90,12 @@ struct DrawParams {
   const TextureView* normal_texture = nullptr;
   int32_t normal_uv_varying = kUv0;
   float normal_scale = 1.0f;
+  // Phong shading's shininess map, null: none; its uv, the channel read (0..3: RGBA) and
+  // the exponent mappedShininess(lighting->shininess, channel, bias, scale) (shade.h).
+  const TextureView* shininess_texture = nullptr;
+  int32_t shininess_uv_varying = kUv0;
+  int32_t shininess_channel = 0;
+  float shininess_bias = 0.0f, shininess_scale = 1.0f;
 };
 
 inline constexpr uint32_t kNoRecord = 0xFFFFFFFFu;

@@ -62,6 +62,14 @@ inline void perturbNormal(const float n[3], const float tangent[4], const float 
   normalize3(out);
 }
 
+// A shininess map's Phong exponent at a pixel: shininess * max(bias + scale * m, 0), m the
+// map's channel in [0, 1] (a NaN sum gives 0). E.g. bias 0, scale 1: a grey exponent map;
+// bias 1, scale -roughness factor: glTF's roughness, smooth surfaces the shiniest.
+inline float mappedShininess(float shininess, float m, float bias, float scale) {
+  const float s = bias + scale * m;
+  return shininess * (s > 0.0f ? s : 0.0f);
+}
+
 // D and S (RGB) at world position p with unit normal n.
 inline void phongLight(const LightingParams& lp, const float p[3], const float n[3], float d_out[3],
                        float s_out[3]) {
