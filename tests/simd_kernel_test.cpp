@@ -29,6 +29,9 @@
 //                                         and linear tables, NPOT and 1-texel levels, uv on
 //                                         texel centres and borders, +-0, huge, NaN, Inf, LOD
 //                                         on and around every level boundary
+//   Targets/Kernels.VolumeMatchesScalar   volume_array == sampleVolumeArrayTwin: every wrap mode
+//                                         on each of the three axes, nearest and linear, odd
+//                                         sizes, random and on-centre/border coordinates
 //   Targets/Kernels.Shading*              shade_array == shadeArrayTwin (packed bytes): 1..8
 //                                         point/directional lights (a point light at the eye,
 //                                         bit for bit or but in one coordinate), attenuation, zero and NaN
@@ -248,6 +251,7 @@ TEST_P(Kernels, ReportsItsOwnTarget) {
   EXPECT_NE(kernels->interpolate_row, nullptr);
   EXPECT_NE(kernels->sample_array, nullptr);
   EXPECT_NE(kernels->shade_array, nullptr);
+  EXPECT_NE(kernels->volume_array, nullptr);
   EXPECT_NE(kernels->pow_array, nullptr);
   EXPECT_NE(kernels->pow_lanes_array, nullptr);
   EXPECT_NE(kernels->log2_array, nullptr);
@@ -1027,6 +1031,57 @@ TEST_P(Kernels, TextureMatchesScalar) {
         const size_t n = std::min(kLengths[which++ % std::size(kLengths)], kSamples - pos);
         expectSameSamples(kernels, view, u, v, lod, pos, n);
         if (HasFatalFailure()) return;
+        pos += n;
+      }
+    }
+  }
+}
+
+TEST_P(Kernels, VolumeMatchesScalar) {
+  // Volumes of odd and even sizes (slices of 1, 3 and 5 texels a side included) under every
+  // wrap mode on each of the three axes, nearest and linear, sRGB and linear decode.
+  const simd::Kernels* kernels = k();
+  ASSERT_NE(kernels, nullptr);
+  Gen g(90123);
+  const int32_t sizes[][3] = {{1, 1, 2}, {4, 4, 4}, {5, 3, 7}, {16, 8, 3}, {3, 17, 16}};
+  const simd::Wrap wraps[] = {simd::Wrap::kRepeat, simd::Wrap::kClampToEdge, simd::Wrap::kMirroredRepeat};
+  const size_t kSamples = 400;
+  for (const auto& size : sizes) {
+    const int32_t w = size[0], h = size[1], depth = size[2];
+    std::vector<uint8_t> data(simd::paddedTexels(w, h) * size_t(depth) * 4);
+    for (uint8_t& b : data) b = uint8_t(g.rng());
+    const simd::TexLevel level{data.data(), w, h};
+    simd::TextureView view{};
+    view.levels = &level;
+    view.level_count = 1;
+    view.alpha_lut = simd::linearDecodeTable();
+    view.depth = depth;
+    view.slice_texels = int32_t(simd::paddedTexels(w, h));
+    for (int combo = 0; combo < 27 * 4; ++combo) {
+      view.sampler.wrap_s = wraps[combo % 3];
+      view.sampler.wrap_t = wraps[combo / 3 % 3];
+      view.sampler.wrap_r = wraps[combo / 9 % 3];
+      view.sampler.mag_linear = (combo / 27 & 1) != 0;
+      view.rgb_lut = combo / 54 ? simd::srgbDecodeTable() : simd::linearDecodeTable();
+      std::vector<float> s(kSamples), t(kSamples), r(kSamples);
+      for (size_t i = 0; i < kSamples; ++i) {
+        s[i] = texCoord(g, w);
+        t[i] = texCoord(g, h);
+        r[i] = texCoord(g, depth);
+        if (i > 0 && g.chance(0.3f)) r[i] = r[i - 1] + g.in(-0.05f, 0.05f);  // neighbouring slices
+      }
+      for (size_t pos = 0, which = 0; pos < kSamples;) {
+        const size_t n = std::min(kLengths[which++ % std::size(kLengths)], kSamples - pos);
+        const size_t stride = n + 2;
+        std::vector<uint32_t> want(4 * stride + 1, 0xDEADBEEFu), got(want);
+        simd::sampleVolumeArrayTwin(view, &s[pos], &t[pos], &r[pos], n, want.data(), stride);
+        kernels->volume_array(view, &s[pos], &t[pos], &r[pos], n, got.data(), stride);
+        for (size_t i = 0; i < want.size(); ++i) {
+          const size_t at = std::min(pos + i % stride, kSamples - 1);
+          ASSERT_EQ(want[i], got[i]) << w << "x" << h << "x" << depth << " volume, combo " << combo << ": channel "
+                                     << i / stride << " of sample " << at << " (" << describe(s[at]) << ", "
+                                     << describe(t[at]) << ", " << describe(r[at]) << ")";
+        }
         pos += n;
       }
     }

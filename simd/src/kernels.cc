@@ -79,6 +79,7 @@ HWY_EXPORT(SetupTriangles);
 HWY_EXPORT(StoreRow);
 HWY_EXPORT(InterpolateRow);
 HWY_EXPORT(SampleArray);
+HWY_EXPORT(SampleVolumeArray);
 HWY_EXPORT(ShadeArray);
 HWY_EXPORT(TransformVertices);
 HWY_EXPORT(IndicesBelow);
@@ -118,6 +119,7 @@ struct Table {
       k.store_row = HWY_DISPATCH_TABLE(StoreRow)[i];
       k.interpolate_row = HWY_DISPATCH_TABLE(InterpolateRow)[i];
       k.sample_array = HWY_DISPATCH_TABLE(SampleArray)[i];
+      k.volume_array = HWY_DISPATCH_TABLE(SampleVolumeArray)[i];
       k.shade_array = HWY_DISPATCH_TABLE(ShadeArray)[i];
       k.transform_vertices = HWY_DISPATCH_TABLE(TransformVertices)[i];
       k.indices_below = HWY_DISPATCH_TABLE(IndicesBelow)[i];

@@ -627,6 +627,42 @@ HWY_INLINE void SampleTexture(D d, const TextureView& t, const TexelDecode& dec,
   }
 }
 
+// sampleVolume() of texture.h per lane: each lane's slices are its own (LevelLanes' first
+// texel per lane; no texel window, which reads one level's blocks around lane 0).
+template <size_t kChannels = 4, class D, class V = hn::Vec<D>>
+HWY_INLINE void SampleVolume(D d, const TextureView& t, const TexelDecode& dec, V s, V tc, V r,
+                             hn::Vec<hn::RebindToUnsigned<D>> out[4]) {
+  const hn::RebindToSigned<D> di;
+  const hn::RebindToUnsigned<D> du;
+  const V us = ReduceCoord(d, s, t.sampler.wrap_s);
+  const V vs = ReduceCoord(d, tc, t.sampler.wrap_t);
+  const V ws = ReduceCoord(d, r, t.sampler.wrap_r);
+  LevelLanes<D> l(d, t.levels[0]);
+  l.blocks_x = l.blocks_y = 0;
+  const auto depth = hn::Set(di, t.depth), slice = hn::Set(di, t.slice_texels);
+  const auto z_fixed = FixedCoord(d, ws, hn::Set(d, static_cast<float>(t.depth)));
+  if (!t.sampler.mag_linear) {
+    l.first = hn::Mul(WrapOneSide<false>(di, hn::ShiftRight<8>(z_fixed), depth, t.sampler.wrap_r), slice);
+    SampleNearest<kChannels>(d, t, dec, l, us, vs, out);
+    return;
+  }
+  const auto sz = hn::Sub(z_fixed, hn::Set(di, 128));
+  const auto z0 = hn::ShiftRight<8>(sz);
+  LevelLanes<D> la = l, lb = l;
+  la.first = hn::Mul(WrapOneSide<true>(di, z0, depth, t.sampler.wrap_r), slice);
+  lb.first = hn::Mul(WrapOneSide<false>(di, hn::Add(z0, hn::Set(di, 1)), depth, t.sampler.wrap_r), slice);
+  BilinearTaps<D> ta, tb;
+  FetchBilinear(d, t, la, us, vs, &ta);
+  FetchBilinear(d, t, lb, us, vs, &tb);
+  hn::Vec<decltype(du)> b[4];
+  FilterBilinear<kChannels>(d, dec, ta, out);
+  FilterBilinear<kChannels>(d, dec, tb, b);
+  const auto f = hn::BitCast(du, hn::And(sz, hn::Set(di, 255)));
+  for (size_t c = 0; c < kChannels; ++c)  // a * (256 - f) + b * f as in SampleTexture
+    out[c] = hn::ShiftRight<8>(hn::Add(hn::Add(hn::ShiftLeft<8>(out[c]), hn::Mul(hn::Sub(b[c], out[c]), f)),
+                                       hn::Set(du, 128u)));
+}
+
 // ---- array form (arrays.h: sampleArrayTwin)
 HWY_NOINLINE void SampleArray(const TextureView& t, const float* u, const float* v,
                               const int32_t* lod8, size_t count, uint32_t* texels,
@@ -655,6 +691,29 @@ HWY_NOINLINE void SampleArray(const TextureView& t, const float* u, const float*
   for (int c = 0; c < 4; ++c) {
     hn::Store(out[c], du, lanes);
     for (size_t k = 0; k < rest; ++k) texels[size_t(c) * plane_stride + i + k] = lanes[k];
+  }
+}
+
+// ---- array form (arrays.h: sampleVolumeArrayTwin)
+HWY_NOINLINE void SampleVolumeArray(const TextureView& t, const float* s, const float* tc, const float* r,
+                                    size_t count, uint32_t* texels, size_t plane_stride) {
+  const hn::ScalableTag<float> d;
+  const hn::RebindToUnsigned<decltype(d)> du;
+  constexpr size_t kLanes = HWY_MAX_BYTES / sizeof(float);
+  const size_t n = hn::Lanes(d);
+  hn::Vec<decltype(du)> out[4];
+  const TexelDecode dec(t);
+  HWY_ALIGN uint32_t lanes[kLanes];
+  for (size_t i = 0; i < count; i += n) {
+    const size_t m = count - i < n ? count - i : n;
+    // Partial vectors from zero-padded copies (zero coordinates sample any valid texel).
+    HWY_ALIGN float cs[kLanes] = {}, ct[kLanes] = {}, cr[kLanes] = {};
+    for (size_t k = 0; k < m; ++k) cs[k] = s[i + k], ct[k] = tc[i + k], cr[k] = r[i + k];
+    SampleVolume(d, t, dec, hn::Load(d, cs), hn::Load(d, ct), hn::Load(d, cr), out);
+    for (int c = 0; c < 4; ++c) {
+      hn::Store(out[c], du, lanes);
+      for (size_t k = 0; k < m; ++k) texels[size_t(c) * plane_stride + i + k] = lanes[k];
+    }
   }
 }
 

@@ -36,6 +36,14 @@ void sampleArrayTwin(const TextureView& t, const float* u, const float* v, const
   }
 }
 
+void sampleVolumeArrayTwin(const TextureView& t, const float* s, const float* tc, const float* r, size_t count,
+                           uint32_t* texels, size_t plane_stride) {
+  for (size_t i = 0; i < count; ++i) {
+    const Texel16 x = sampleVolume(t, s[i], tc[i], r[i]);
+    for (int c = 0; c < 4; ++c) texels[size_t(c) * plane_stride + i] = x.c[c];
+  }
+}
+
 void shadeArrayTwin(const ShadeArrays& in, size_t count, uint32_t* rgba) {
   const uint32_t* encode = srgbEncodeTable();
   for (size_t i = 0; i < count; ++i) {

@@ -8,6 +8,7 @@
 //   coverage      : Kernels::visibility_triangle  vs  visibilityTriangleTwin
 //   interpolation : Kernels::interpolate_row      vs  interpolateRowTwin
 //   texture fetch : Kernels::sample_array         vs  sampleArrayTwin
+//                   Kernels::volume_array         vs  sampleVolumeArrayTwin
 //   shading       : Kernels::shade_array          vs  shadeArrayTwin
 //
 // Plain pointers and structs only (no vector types). None of these allocates; the array
@@ -43,6 +44,10 @@ void interpolateRowTwin(const TriangleSetup& t, int32_t x, int32_t y, int32_t co
 // 16-bit unorm) of sample i goes to texels[c * plane_stride + i].
 void sampleArrayTwin(const TextureView& t, const float* u, const float* v, const int32_t* lod8,
                      size_t count, uint32_t* texels, size_t plane_stride);
+
+// sampleVolume(t, s[i], tc[i], r[i]) for i < count (t a volume), the texels as above.
+void sampleVolumeArrayTwin(const TextureView& t, const float* s, const float* tc, const float* r, size_t count,
+                           uint32_t* texels, size_t plane_stride);
 
 // ---- shading: Phong shading of opaque fragments, structure of arrays, `count` each.
 struct ShadeArrays {

@@ -57,6 +57,8 @@ struct Kernels {
                           int32_t varying_count, float* out, size_t plane_stride);
   void (*sample_array)(const TextureView& t, const float* u, const float* v, const int32_t* lod8,
                        size_t count, uint32_t* texels, size_t plane_stride);
+  void (*volume_array)(const TextureView& t, const float* s, const float* tc, const float* r, size_t count,
+                       uint32_t* texels, size_t plane_stride);
   void (*shade_array)(const ShadeArrays& in, size_t count, uint32_t* rgba);
   // Array forms of the vector math, for tests and benchmarks against the scalar twins.
   void (*pow_array)(const float* x, float n, float* out, size_t count);

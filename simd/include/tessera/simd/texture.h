@@ -44,6 +44,7 @@ struct SamplerState {
   bool mag_linear = true;   // magnification (lambda <= 0): bilinear, else nearest
   bool min_linear = true;   // minification, within a level
   MipMode mip = MipMode::kLinear;
+  Wrap wrap_r = Wrap::kRepeat;  // volumes' third axis
 };
 
 struct TextureView {
@@ -52,6 +53,10 @@ struct TextureView {
   const uint32_t* rgb_lut;   // 256 entries: srgbDecodeTable() or linearDecodeTable()
   const uint32_t* alpha_lut; // linearDecodeTable() (the SIMD kernel assumes it)
   SamplerState sampler;
+  // A volume (depth > 1): `depth` slices of levels[0]'s size, slice z's texels (in blocks,
+  // as a level's) from levels[0].rgba + 4 * z * slice_texels; one level, no mip chain.
+  int32_t depth = 1;
+  int32_t slice_texels = 0;  // paddedTexels(width, height); depth * slice_texels < 2^31
 };
 
 // lambda = log2(rho) = log2(rho^2) / 2 in 8.8 fixed point, truncated toward zero, for rho2 in
@@ -192,6 +197,33 @@ inline Texel16 sampleTexture(const TextureView& t, float u, float v, int32_t lod
     }
   }
   return {};
+}
+
+// A volume's texel at (s, t, r) (sampleTexture's conventions on each axis, r along the
+// slices): nearest, or with a linear mag filter the 8 texels around it — bilinear in the two
+// slices nearest r, then between them by r's 8-bit weight as trilinear mip filtering
+// blends its two levels. A volume has no mip chain, so there is no LOD: its filter is the
+// sampler's mag filter.
+inline Texel16 sampleVolume(const TextureView& t, float s, float tc, float r) {
+  const float us = reduceCoord(s, t.sampler.wrap_s);
+  const float vs = reduceCoord(tc, t.sampler.wrap_t);
+  const float ws = reduceCoord(r, t.sampler.wrap_r);
+  const TexLevel& l0 = t.levels[0];
+  auto slice = [&](int32_t z) {
+    return TexLevel{l0.rgba + 4 * size_t(z) * size_t(t.slice_texels), l0.width, l0.height};
+  };
+  if (!t.sampler.mag_linear) {
+    const int32_t z = wrapIndex(fixedCoord(ws, t.depth) >> 8, t.depth, t.sampler.wrap_r);
+    return sampleNearest(t, slice(z), us, vs);
+  }
+  const int32_t sz = fixedCoord(ws, t.depth) - 128;
+  const int32_t z0 = sz >> 8;
+  const uint32_t f = static_cast<uint32_t>(sz & 255);
+  const Texel16 a = sampleBilinear(t, slice(wrapIndex(z0, t.depth, t.sampler.wrap_r)), us, vs);
+  const Texel16 b = sampleBilinear(t, slice(wrapIndex(z0 + 1, t.depth, t.sampler.wrap_r)), us, vs);
+  Texel16 out;
+  for (int c = 0; c < 4; ++c) out.c[c] = (a.c[c] * (256 - f) + b.c[c] * f + 128u) >> 8;
+  return out;
 }
 
 }  // namespace tessera::simd
