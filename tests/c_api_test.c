@@ -838,6 +838,30 @@ static void testShininessMap(tessera_renderer* r) {
   tessera_scene_destroy(s);
 }
 
+/* Renders s (linear colour, no specular) and counts the pixel channels of the quad's four
+ * quarters (top left, top right, bottom left, bottom right: texels[0..3]) that are zero
+ * where their texel's is not, or not where it is. */
+static int quarterMismatches(tessera_renderer* r, tessera_scene* s, const uint8_t* texels, const char* what) {
+  tessera_frame_settings fs;
+  tessera_frame_settings_init(&fs);
+  fs.srgb = 0;
+  fs.ks = 0.0f;
+  const tessera_camera cam = orthoCamera();
+  tessera_framebuffer fb = frame();
+  CHECK_OK(tessera_render(r, s, &cam, &fs, &fb));
+  int bad = 0;
+  for (int py = 4; py < 12; ++py)
+    for (int px = 4; px < 12; ++px) {
+      const uint8_t* texel = texels + 4 * ((py >= 8) * 2 + (px >= 8));
+      const uint8_t* p = pixel(px, py);
+      for (int c = 0; c < 3; ++c)
+        if ((p[c] != 0) != (texel[c] != 0) && bad++ < 3)
+          fprintf(stderr, "%s: pixel (%d,%d) = %d %d %d, want the texel %d %d %d\n", what, px, py, p[0], p[1], p[2],
+                  texel[0], texel[1], texel[2]);
+    }
+  return bad;
+}
+
 /* ---- Generated uv through the C ABI: the quad [-0.5, 0.5]^2 without uv, planar mapping
  * (fitted: x to u, y up the image), a 2x2 texture sampled nearest: each quarter of the quad
  * shows its texel (red, green / blue, white from the top left). Then the same uv from a
@@ -862,30 +886,42 @@ static void testGeneratedUv(tessera_renderer* r, int projected) {
   CHECK_OK(tessera_scene_add_mesh(s, &m, &mesh));
   CHECK_OK(tessera_scene_add_instance(s, mesh, NULL, NULL));
   addDirectional(s, 0, 0, 1, 1.0f);
-  tessera_frame_settings fs;
-  tessera_frame_settings_init(&fs);
-  fs.srgb = 0;
-  fs.ks = 0.0f;
-  const tessera_camera cam = orthoCamera();
-  tessera_framebuffer fb = frame();
-  CHECK_OK(tessera_render(r, s, &cam, &fs, &fb));
-  int bad = 0;
-  for (int py = 4; py < 12; ++py)
-    for (int px = 4; px < 12; ++px) {
-      const uint8_t* texel = texels + 4 * ((py >= 8) * 2 + (px >= 8));
-      const uint8_t* p = pixel(px, py);
-      for (int c = 0; c < 3; ++c)
-        if ((p[c] != 0) != (texel[c] != 0) && bad++ < 3)
-          fprintf(stderr, "%s uv: pixel (%d,%d) = %d %d %d, want the texel %d %d %d\n",
-                  projected ? "projected" : "generated", px, py, p[0], p[1], p[2], texel[0], texel[1], texel[2]);
-    }
-  CHECK_EQ_INT(bad, 0);
+  CHECK_EQ_INT(quarterMismatches(r, s, texels, projected ? "projected uv" : "generated uv"), 0);
   m.uv0_mapping = 7;
   CHECK_FAILS(tessera_scene_add_mesh(s, &m, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "uv0_mapping 7 is not a TESSERA_UV_*");
   m.uv0_mapping = TESSERA_UV_SPHERICAL;
   const float uv[8] = {0};
   m.uv0 = uv;
   CHECK_FAILS(tessera_scene_add_mesh(s, &m, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "uv0 is given and uv0_mapping generates it");
+  tessera_scene_destroy(s);
+}
+
+/* ---- A volume texture through the C ABI: 2x2x2 texels, slice 0 black and slice 1 the four
+ * colours of testGeneratedUv; the projector reads (s, t, r) = (x + 1/2, 1/2 - y, 3/4): slice 1
+ * (nearest), each quarter of the quad its texel. */
+static void testVolumeTexture(tessera_renderer* r) {
+  tessera_scene* s = newScene();
+  uint8_t texels[32] = {0, 0, 0, 255, 0, 0, 0, 255, 0, 0, 0, 255, 0, 0, 0, 255,
+                        255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  tessera_texture_desc td;
+  tessera_texture_desc_init(&td);
+  td.pixels = texels;
+  td.width = td.height = td.depth = 2;
+  td.srgb = 0;
+  int32_t tex = -1;
+  CHECK_OK(tessera_scene_add_texture(s, &td, &tex));
+  tessera_material_desc md;
+  tessera_material_desc_init(&md);
+  md.base_color_texture = tex;
+  md.mag_linear = md.min_linear = 0;
+  md.wrap_r = TESSERA_WRAP_CLAMP_TO_EDGE;
+  md.projector[12] = md.projector[13] = 0.5f;
+  md.projector[5] = -1.0f;
+  md.projector[14] = 0.75f;
+  addMaterialQuad(s, &md);
+  CHECK_EQ_INT(quarterMismatches(r, s, texels + 16, "volume"), 0);
+  td.depth = 4096;
+  CHECK_FAILS(tessera_scene_add_texture(s, &td, NULL), TESSERA_ERROR_INVALID_ARGUMENT, "depth 4096 is outside 0..2048");
   tessera_scene_destroy(s);
 }
 
@@ -906,6 +942,7 @@ int main(void) {
     testSpecularTriangle(r);
     testNormalMap(r);
     testShininessMap(r);
+    testVolumeTexture(r);
     testGeneratedUv(r, 0);
     testGeneratedUv(r, 1);
     testStructSizes(r);

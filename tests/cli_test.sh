@@ -41,6 +41,11 @@ expect 1 "cannot write PNG" -- --sphere 8 --width 8 --height 8 -o "$tmp/no/such/
 expect 2 "expected planar|cylindrical|spherical" -- --uv-map conical -o "$tmp/x.png"
 expect 0 "" -- --sphere 8 --width 32 --height 32 --path reference --uv-map planar -o "$tmp/planar.png"
 cmp -s "$tmp/planar.png" "$tmp/r.png" && { echo "FAIL: --uv-map planar changed nothing"; fail=1; }
+expect 2 "expected wood|checker" -- --solid-texture marble -o "$tmp/x.png"
+expect 0 "" -- --sphere 8 --width 32 --height 32 --path reference --solid-texture wood -o "$tmp/wood.png"
+expect 0 "" -- --sphere 8 --width 32 --height 32 --isa "$lowest" --solid-texture wood -o "$tmp/wood-fast.png"
+cmp -s "$tmp/wood.png" "$tmp/r.png" && { echo "FAIL: --solid-texture wood changed nothing"; fail=1; }
+cmp -s "$tmp/wood.png" "$tmp/wood-fast.png" || { echo "FAIL: --solid-texture: fast and reference PNGs differ"; fail=1; }
 out=$("$bin" --sphere 8 --width 32 --height 32 --frames 2)
 grep -q '"ms_per_frame_median"' <<<"$out" && grep -q '"triangles":112' <<<"$out" \
   || { echo "FAIL: --frames JSON: $out"; fail=1; }

@@ -11,7 +11,8 @@
 //                       variants, glTF-Draco skipped) at 480x270, auto camera + light at the eye,
 //                       shading x file/forced samplers x cull auto/none (default: a covering
 //                       third of the combinations per isa; long: all), BGRA8 once, padding once;
-//                       with cull none, the roughness textures as shininess maps.
+//                       with cull none, the roughness textures as shininess maps (file samplers)
+//                       or the built-in wood volume as every base colour (forced samplers).
 //   Threads/*           thread counts 1..16 against the reference
 //   RandomScenes/*      seeded random scenes: clipped, tiny, huge (+-1e7), overlapping and
 //                       degenerate triangles, random textures/samplers/alpha modes/cameras/lights.
@@ -505,14 +506,17 @@ TEST_P(GltfFrames, FastEqualsReference) {
   GltfLoadOptions lo;
   const Status loaded = loadGltf(path, lo, &scene);
   ASSERT_TRUE(loaded.ok()) << loaded.error;
-  // The frames with cull none take the materials' roughness as shininess maps.
-  Scene rough;
+  // The frames with cull none take the materials' roughness as shininess maps (file
+  // samplers) or are carved out of the built-in wood volume (forced samplers).
+  Scene rough, solid = scene;
   lo.shininess_from_roughness = true;
   ASSERT_TRUE(loadGltf(path, lo, &rough).ok());
+  solid.textures.push_back(makeSolidTexture(SolidPattern::kWood, 16));
+  applySolidTexture(solid, int(solid.textures.size()) - 1);
   const Camera cam = frameScene(scene);
   Light eye;
   eye.position = cam.eye;
-  for (Scene* s : {&scene, &rough}) s->lights.assign(1, eye);
+  for (Scene* s : {&scene, &rough, &solid}) s->lights.assign(1, eye);
   const std::vector<Isa> isas = availableIsas();
   Checker checker;
   // k: shading k / 4, forced samplers k % 2, cull (k / 2) % 2. The default run gives isa i the
@@ -531,13 +535,15 @@ TEST_P(GltfFrames, FastEqualsReference) {
     for (size_t i = 0; i < isas.size(); ++i)
       if (kLong || (k + i) % 3 == 0) run.push_back(isas[i]);
     if (run.empty()) continue;
-    const Scene& s = o.cull == CullMode::kNone ? rough : scene;
+    const Scene& s = o.cull != CullMode::kNone ? scene : o.force_repeat_trilinear ? solid : rough;
     const Output ref = renderReference(s, cam, o, t);
     ASSERT_TRUE(ref.status.ok()) << ref.status.error;
     for (size_t j = 0; j < run.size(); ++j) {
       o.isa = run[j];
       o.tile_size = kLong ? kTiles[(k + j) % 3] : 64;
-      checker.check(ref, s, cam, o, "model " + GetParam() + (&s == &rough ? " (shininess from roughness)" : ""));
+      checker.check(ref, s, cam, o,
+                    "model " + GetParam() +
+                        (&s == &rough ? " (shininess from roughness)" : &s == &solid ? " (wood volume)" : ""));
     }
   }
 }
@@ -591,6 +597,17 @@ Texture randomTexture(Rng& rng, int index) {
   return t;
 }
 
+// A volume of random texels, small and odd sizes.
+Texture randomVolume(Rng& rng) {
+  static const int kSizes[] = {1, 2, 3, 5, 8, 9};
+  const int w = kSizes[rng.below(6)], h = kSizes[rng.below(6)], d = 2 + rng.below(6);
+  std::vector<uint8_t> px(size_t(w) * h * d * 4);
+  for (uint8_t& b : px) b = uint8_t(rng.bits());
+  Texture t;
+  EXPECT_TRUE(makeVolumeTexture(px.data(), w, h, d, rng.chance(0.6f), "volume", &t).ok());
+  return t;
+}
+
 // One of texture_count (> 0) textures, either uv set, any sampler.
 TextureRef randomTextureRef(Rng& rng, int texture_count) {
   static const Wrap kWraps[] = {Wrap::kRepeat, Wrap::kClampToEdge, Wrap::kMirroredRepeat};
@@ -606,7 +623,8 @@ TextureRef randomTextureRef(Rng& rng, int texture_count) {
   return r;
 }
 
-Material randomMaterial(Rng& rng, int texture_count) {
+// texture_count 2D textures, then the volume `volume` (-1: none).
+Material randomMaterial(Rng& rng, int texture_count, int volume) {
   Material m;
   const glm::vec3 rgb = rng.vec3(0.0f, 1.2f);
   m.base_color = glm::vec4(rgb, rng.chance(0.5f) ? 1.0f : rng.unit());
@@ -630,6 +648,14 @@ Material randomMaterial(Rng& rng, int texture_count) {
   }
   if (m.base_color_texture.texture >= 0 && rng.chance(0.25f)) {  // projected, q of any sign
     m.base_color_texture.projected = true;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m.base_color_texture.projector[c][r] = rng.range(-2.0f, 2.0f);
+  }
+  if (volume >= 0 && rng.chance(0.4f)) {  // a solid texture: (s, t, r) from a random matrix
+    static const Wrap kWraps[] = {Wrap::kRepeat, Wrap::kClampToEdge, Wrap::kMirroredRepeat};
+    m.base_color_texture = randomTextureRef(rng, 1);
+    m.base_color_texture.texture = volume;
+    m.base_color_texture.sampler.wrap_r = kWraps[rng.below(3)];
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r) m.base_color_texture.projector[c][r] = rng.range(-2.0f, 2.0f);
   }
@@ -761,8 +787,10 @@ RandomCase makeRandomCase(uint32_t seed) {
   }
   const int textures = rng.below(4);
   for (int i = 0; i < textures; ++i) s.textures.push_back(randomTexture(rng, i));
+  const int volume = rng.chance(0.3f) ? textures : -1;  // after the 2D ones: maps never read it
+  if (volume >= 0) s.textures.push_back(randomVolume(rng));
   const int materials = 1 + rng.below(4);
-  for (int i = 0; i < materials; ++i) s.materials.push_back(randomMaterial(rng, textures));
+  for (int i = 0; i < materials; ++i) s.materials.push_back(randomMaterial(rng, textures, volume));
   const bool odd_values = rng.chance(0.1f);
   const int meshes = 1 + rng.below(2);
   for (int m = 0; m < meshes; ++m) {

@@ -701,19 +701,24 @@ glm::dvec3 mappedNormal(const NormalMapCase& nc) {
   return glm::normalize(glm::dvec3(m.x, nc.mirror_v ? -m.y : m.y, m.z));
 }
 
-// A linear-colour render of scene s with the quad's camera and Phong terms.
-Image renderLinearQuad(const Scene& s, const QuadCase& qc, RenderOptions o) {
+// A kS x kS render of scene s from the quad's camera at `eye`.
+Image renderQuadImage(const Scene& s, glm::vec3 eye, const RenderOptions& o) {
   Image im;
   im.rgba.assign(size_t(kS) * kS * 4, 0);
   FramebufferView fb;
   fb.color = im.rgba.data();
   fb.width = fb.height = kS;
   fb.row_stride = kS * 4;
-  o.srgb = false;
-  o.phong = phongParams(qc);
-  const Status st = render(s, orthoCamera(qc.eye), o, fb, &im.stats);
+  const Status st = render(s, orthoCamera(eye), o, fb, &im.stats);
   EXPECT_TRUE(st.ok()) << st.error;
   return im;
+}
+
+// A linear-colour render of scene s with the quad's camera and Phong terms.
+Image renderLinearQuad(const Scene& s, const QuadCase& qc, RenderOptions o) {
+  o.srgb = false;
+  o.phong = phongParams(qc);
+  return renderQuadImage(s, qc.eye, o);
 }
 
 // Largest |byte - 255 * clamp(expected)| of a Phong render of the quad against the formula
@@ -863,6 +868,134 @@ TEST(PhongRender, ShininessMapSetsTheExponentPerPixel) {
                 renderShininessQuad(plain, qc, mode, path).rgba)
           << name << " " << modeName(mode);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A solid texture on the quad: a 4x4x4 volume read at (s, t, r) = (x, y, 0.3 x + 0.7 y) / kS
+// of the world position. Unlit (ka = 1, kd = ks = 0), every pixel shows its sample: nearest,
+// the texel of the cell its position falls in; linear, the trilinear blend of the 8 around it
+// (8-bit weights: within 1.5 of the blend in double).
+
+TEST(SolidTexture, EveryPixelShowsTheVolumeAtItsPosition) {
+  const int kN = 4;
+  std::vector<uint8_t> texels;
+  for (int z = 0; z < kN; ++z)
+    for (int y = 0; y < kN; ++y)
+      for (int x = 0; x < kN; ++x) texels.insert(texels.end(), {uint8_t(60 * x + 10), uint8_t(60 * y + 10), uint8_t(60 * z + 10), 255});
+  auto texel = [&](int x, int y, int z, int c) {
+    auto clamp = [&](int i) { return std::clamp(i, 0, kN - 1); };
+    return double(texels[((size_t(clamp(z)) * kN + clamp(y)) * kN + clamp(x)) * 4 + c]);
+  };
+  glm::mat4 m(0.0f);  // column-major: s = x / kS, t = y / kS, r = (0.3 x + 0.7 y) / kS
+  m[0][0] = 1.0f / kS;
+  m[1][1] = 1.0f / kS;
+  m[0][2] = 0.3f / kS;
+  m[1][2] = 0.7f / kS;
+  m[3][3] = 1.0f;
+  QuadCase qc{"solid", {}, {32, 32, 60}};
+  qc.ambient = glm::vec3(1.0f);
+  int checked = 0, nearest_differs = 0;
+  for (bool linear : {false, true})
+    for (RenderPath path : {RenderPath::kReference, RenderPath::kFast})
+      for (Shading mode : kModes) {
+        Scene sc = quadScene(qc);
+        Texture t;
+        ASSERT_TRUE(makeVolumeTexture(texels.data(), kN, kN, kN, /*srgb=*/false, "cells", &t).ok());
+        sc.textures.push_back(std::move(t));
+        Material& mat = sc.materials[0];
+        mat.base_color = glm::vec4(1.0f);
+        mat.base_color_texture.texture = 0;
+        mat.base_color_texture.sampler = {Wrap::kClampToEdge, Wrap::kClampToEdge, linear, linear, MipFilter::kNone,
+                                          Wrap::kClampToEdge};
+        mat.base_color_texture.projector = m;
+        RenderOptions o;
+        o.shading = mode;
+        o.path = path;
+        o.phong.ka = 1.0f;
+        o.phong.kd = o.phong.ks = 0.0f;
+        o.srgb = false;
+        const Image im = renderQuadImage(sc, qc.eye, o);
+        int bad = 0;
+        for (int y = 0; y < kS; ++y)
+          for (int x = 0; x < kS; ++x) {
+            const glm::dvec3 w = pixelWorld(x, y);
+            const double str[3] = {w.x / kS * kN, w.y / kS * kN, (0.3 * w.x + 0.7 * w.y) / kS * kN};
+            bool edge = false;
+            int cell[3];
+            double f[3];
+            for (int i = 0; i < 3; ++i) {
+              edge = edge || std::abs(str[i] - std::round(str[i])) < 1e-3;
+              cell[i] = int(std::floor(str[i]));
+              f[i] = str[i] - 0.5 - std::floor(str[i] - 0.5);
+            }
+            if (!linear && edge) continue;
+            const uint8_t* got = im.px(x, y);
+            for (int c = 0; c < 3; ++c) {
+              const double near = texel(cell[0], cell[1], cell[2], c);
+              double want = near;
+              if (linear) {
+                const int x0 = int(std::floor(str[0] - 0.5)), y0 = int(std::floor(str[1] - 0.5)),
+                          z0 = int(std::floor(str[2] - 0.5));
+                want = 0;
+                for (int k = 0; k < 8; ++k) {
+                  const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+                  want += (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]) *
+                          texel(x0 + dx, y0 + dy, z0 + dz, c);
+                }
+                nearest_differs += !edge && std::abs(near - want) > 10.0;
+              }
+              ++checked;
+              if (std::abs(got[c] - want) > (linear ? 1.5 : 0.0) && bad++ < 3)
+                ADD_FAILURE() << (linear ? "linear " : "nearest ") << modeName(mode) << " pixel (" << x << "," << y
+                              << ") channel " << c << " = " << int(got[c]) << ", want " << want;
+            }
+          }
+        EXPECT_EQ(bad, 0) << modeName(mode);
+      }
+  EXPECT_GT(checked, 60000);
+  EXPECT_GT(nearest_differs, 5000);  // the linear filter is really blending
+}
+
+TEST(SolidTexture, OnlyBaseColourVolumesUndividedAreAccepted) {
+  QuadCase qc{"solid", {}, {32, 32, 60}};
+  std::vector<uint8_t> texels(2 * 2 * 2 * 4, 128);
+  auto renderWith = [&](auto edit) {
+    Scene sc = quadScene(qc);
+    for (const glm::vec3& c : sc.meshes[0].primitives[0].positions)
+      sc.meshes[0].primitives[0].uv0.push_back({c.x / kS, c.y / kS});
+    Texture t;
+    EXPECT_TRUE(makeVolumeTexture(texels.data(), 2, 2, 2, false, "v", &t).ok());
+    sc.textures.push_back(std::move(t));
+    edit(sc.materials[0]);
+    std::vector<uint8_t> rgba(size_t(kS) * kS * 4);
+    FramebufferView fb;
+    fb.color = rgba.data();
+    fb.width = fb.height = kS;
+    fb.row_stride = kS * 4;
+    return render(sc, orthoCamera(qc.eye), RenderOptions{}, fb, nullptr);
+  };
+  EXPECT_TRUE(renderWith([](Material& m) { m.base_color_texture.texture = 0; }).ok());
+  const Status projected = renderWith([](Material& m) {
+    m.base_color_texture.texture = 0;
+    m.base_color_texture.projected = true;
+  });
+  EXPECT_NE(projected.error.find("material 0: a volume texture is read at projector * position undivided"),
+            std::string::npos)
+      << projected.error;
+  for (auto map : {&Material::normal_texture, &Material::shininess_texture}) {
+    const Status st = renderWith([&](Material& m) { (m.*map).texture = 0; });
+    EXPECT_NE(st.error.find("material 0: only the base colour texture can be a volume"), std::string::npos) << st.error;
+  }
+  // A 2D texture whose depth says volume is refused, not read out of bounds.
+  Scene sc = quadScene(qc);
+  Texture t;
+  ASSERT_TRUE(makeTexture(texels.data(), 2, 2, false, false, "flat", &t).ok());
+  t.depth = 3;
+  sc.textures.push_back(std::move(t));
+  std::vector<uint8_t> rgba(size_t(kS) * kS * 4);
+  FramebufferView fb{rgba.data(), kS, kS, size_t(kS) * 4};
+  const Status st = render(sc, orthoCamera(qc.eye), RenderOptions{}, fb, nullptr);
+  EXPECT_NE(st.error.find("texture 0 is not a volume's layout (use makeVolumeTexture)"), std::string::npos) << st.error;
 }
 
 // ---------------------------------------------------------------------------------------------

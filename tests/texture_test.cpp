@@ -605,6 +605,118 @@ TEST(MipChain, InvalidInputsAreErrors) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Volume textures: storage, nearest and linear sampling against closed forms.
+
+// A w x h x d volume whose texel (x, y, z) is (40 x + 1, 30 y + 2, 50 z + 3, 255), linear.
+struct TestVolume {
+  Texture texture;
+  simd::TexLevel level{};
+  simd::TextureView view{};
+  TestVolume(int w, int h, int d) {
+    std::vector<uint8_t> px;
+    for (int z = 0; z < d; ++z)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) px.insert(px.end(), {uint8_t(40 * x + 1), uint8_t(30 * y + 2), uint8_t(50 * z + 3), 255});
+    EXPECT_TRUE(makeVolumeTexture(px.data(), w, h, d, /*srgb=*/false, "volume", &texture).ok());
+    level = {texture.levels[0].rgba.data(), w, h};
+    view.levels = &level;
+    view.level_count = 1;
+    view.rgb_lut = view.alpha_lut = simd::linearDecodeTable();
+    view.depth = d;
+    view.slice_texels = int32_t(simd::paddedTexels(w, h));
+  }
+};
+
+TEST(Texture1D, IsIndependentOfV) {
+  // A 13x1 texture: every level one row high, and every sample the same bits whatever v,
+  // under every wrap mode on t and every filter.
+  std::mt19937 rng(7);
+  std::vector<uint8_t> px(13 * 4);
+  for (uint8_t& b : px) b = uint8_t(rng());
+  Texture t;
+  ASSERT_TRUE(makeTexture(px.data(), 13, 1, false, false, "ramp", &t).ok());
+  ASSERT_EQ(t.levels.size(), 4u);  // 13, 6, 3, 1
+  std::vector<simd::TexLevel> levels;
+  for (const MipLevel& l : t.levels) {
+    EXPECT_EQ(l.height, 1);
+    levels.push_back({l.rgba.data(), l.width, l.height});
+  }
+  simd::TextureView view{};
+  view.levels = levels.data();
+  view.level_count = int32_t(levels.size());
+  view.rgb_lut = view.alpha_lut = simd::linearDecodeTable();
+  std::uniform_real_distribution<float> coord(-3.0f, 3.0f);
+  for (SWrap wrap : {SWrap::kRepeat, SWrap::kClampToEdge, SWrap::kMirroredRepeat})
+    for (int filter = 0; filter < 4; ++filter) {
+      view.sampler.wrap_t = wrap;
+      view.sampler.mag_linear = filter & 1;
+      view.sampler.min_linear = filter & 2;
+      for (int i = 0; i < 200; ++i) {
+        const float u = coord(rng);
+        const int32_t lod8 = int32_t(rng() % 1200) - 300;
+        const Texel16 a = simd::sampleTexture(view, u, 0.5f, lod8), b = simd::sampleTexture(view, u, coord(rng), lod8);
+        ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "u " << u << " lod8 " << lod8;
+      }
+    }
+}
+
+TEST(Volume, StoresEverySliceAndSamplesItsTexels) {
+  const int w = 3, h = 5, d = 4;
+  TestVolume v(w, h, d);
+  EXPECT_EQ(v.texture.depth, d);
+  EXPECT_EQ(v.texture.levels.size(), 1u);  // no mip chain
+  for (bool linear : {false, true}) {
+    v.view.sampler.mag_linear = linear;
+    for (int z = 0; z < d; ++z)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const uint8_t* t = v.texture.voxel(x, y, z);
+          ASSERT_EQ(t[0], 40 * x + 1);
+          ASSERT_EQ(t[1], 30 * y + 2);
+          ASSERT_EQ(t[2], 50 * z + 3);
+          // At its centre, nearest and linear (weights 0) both give the texel.
+          const Texel16 s = simd::sampleVolume(v.view, (x + 0.5f) / w, (y + 0.5f) / h, (z + 0.5f) / d);
+          for (int c = 0; c < 3; ++c) ASSERT_EQ(s.c[c], t[c] * 257u) << x << y << z << linear;
+        }
+  }
+}
+
+TEST(Volume, LinearBlendsTheTwoNearestSlices) {
+  const int w = 2, h = 2, d = 4;
+  TestVolume v(w, h, d);
+  v.view.sampler.mag_linear = true;
+  // r a quarter of a slice past slice 1's centre: 3/4 of slice 1, 1/4 of slice 2 (blue only:
+  // s and t on texel centres). B of slice z is 50 z + 3.
+  const float r = (1.5f + 0.25f) / d;
+  const Texel16 s = simd::sampleVolume(v.view, 0.25f, 0.75f, r);
+  const uint32_t b1 = 53 * 257, b2 = 103 * 257;
+  EXPECT_EQ(s.c[2], (b1 * 192 + b2 * 64 + 128) >> 8);
+  EXPECT_EQ(s.c[0], 1u * 257);
+  EXPECT_EQ(s.c[1], 32u * 257);
+  // r = 0: halfway between the last slice and the first (REPEAT), or the first (CLAMP).
+  v.view.sampler.wrap_r = SWrap::kRepeat;
+  EXPECT_EQ(simd::sampleVolume(v.view, 0.25f, 0.25f, 0.0f).c[2], (3u * 257 * 128 + 153u * 257 * 128 + 128) >> 8);
+  v.view.sampler.wrap_r = SWrap::kClampToEdge;
+  EXPECT_EQ(simd::sampleVolume(v.view, 0.25f, 0.25f, 0.0f).c[2], 3u * 257);
+  // Nearest: the slice whose cell holds r; MIRRORED_REPEAT reflects past 1.
+  v.view.sampler.mag_linear = false;
+  v.view.sampler.wrap_r = SWrap::kMirroredRepeat;
+  EXPECT_EQ(simd::sampleVolume(v.view, 0.25f, 0.25f, 0.3f).c[2], 53u * 257);
+  EXPECT_EQ(simd::sampleVolume(v.view, 0.25f, 0.25f, 1.1f).c[2], 153u * 257);
+}
+
+TEST(Volume, InvalidInputsAreErrors) {
+  Texture t;
+  std::vector<uint8_t> px(2 * 2 * 2 * 4, 0);
+  EXPECT_FALSE(makeVolumeTexture(nullptr, 2, 2, 2, true, "null", &t).ok());
+  const Status one = makeVolumeTexture(px.data(), 2, 2, 1, true, "flat", &t);
+  EXPECT_NE(one.error.find("depth of at least 2"), std::string::npos) << one.error;
+  EXPECT_FALSE(makeVolumeTexture(px.data(), 2049, 2, 2, true, "wide", &t).ok());
+  EXPECT_FALSE(makeVolumeTexture(px.data(), 2048, 2048, 2048, true, "huge", &t).ok());
+  EXPECT_TRUE(makeVolumeTexture(px.data(), 2, 2, 2, true, "ok", &t).ok());
+}
+
+// ---------------------------------------------------------------------------------------------
 // The renderer: perspective-correct uv, and mip selection from quad derivatives
 
 struct RenderedFrame {

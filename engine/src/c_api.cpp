@@ -310,9 +310,9 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: shininess_bias or shininess_scale is not finite", fn);
   if (!inRange(m.projected, 0, 1))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: projected %d must be 0 or 1", fn, m.projected);
-  if (!inRange(m.wrap_s, 0, 2) || !inRange(m.wrap_t, 0, 2))
-    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: wrap_s %d / wrap_t %d is not a TESSERA_WRAP_*",
-                 fn, m.wrap_s, m.wrap_t);
+  if (!inRange(m.wrap_s, 0, 2) || !inRange(m.wrap_t, 0, 2) || !inRange(m.wrap_r, 0, 2))
+    return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: wrap_s %d / wrap_t %d / wrap_r %d is not a TESSERA_WRAP_*",
+                 fn, m.wrap_s, m.wrap_t, m.wrap_r);
   if (!inRange(m.mip_filter, 0, 2))
     return failf(TESSERA_ERROR_INVALID_ARGUMENT, nullptr, "%s: mip_filter %d is not a TESSERA_MIP_*", fn, m.mip_filter);
   if (!inRange(m.alpha_mode, 0, 2))
@@ -329,6 +329,7 @@ tessera_status toMaterial(const char* fn, const tessera::Scene& scene, const tes
   tessera::Sampler& smp = mat.base_color_texture.sampler;
   smp.wrap_s = wraps[m.wrap_s];
   smp.wrap_t = wraps[m.wrap_t];
+  smp.wrap_r = wraps[m.wrap_r];
   smp.mag_linear = m.mag_linear != 0;
   smp.min_linear = m.min_linear != 0;
   smp.mip = mips[m.mip_filter];
@@ -361,6 +362,7 @@ tessera_status toTextureImage(const char* fn, const tessera_texture_desc* in, te
   out->srgb = copy->srgb != 0;
   out->mips_in_linear_light = copy->mips_in_linear_light != 0;
   out->name = copy->name;
+  out->depth = copy->depth;
   return TESSERA_OK;
 }
 

@@ -19,7 +19,8 @@
 // with full vectors. That is the forward result exactly (an opaque fragment's colour does not
 // depend on what it covers), without shading hidden fragments or running mostly-empty
 // vectors over tiny triangles. Masked and blended triangles are shaded forward, in order,
-// after the pending opaque pixels of the tile have been resolved.
+// after the pending opaque pixels of the tile have been resolved; so are draws of volume
+// textures (which the resolve kernel leaves out: simd/src/raster-inl.h, ShadeSpan).
 //
 // Memory: the frame in tile-major order (colour, depth, visible-triangle ids), the codes
 // and region lists of a batch of chunks, kRegionSlots records and one tile per worker, and the
@@ -433,7 +434,7 @@ Status renderFast(FastArena& arena, const Scene& scene, const Frame& frame,
     bool pending = false;  // pixels recorded by the visibility kernel, not yet shaded
     for (uint32_t r : bins[tile]) {
       const simd::DrawParams& p = params[draw_of[r]];
-      if (p.alpha_mode == simd::AlphaMode::kOpaque) {
+      if (p.alpha_mode == simd::AlphaMode::kOpaque && !p.volume) {  // (volumes: forward, ShadeSpan)
         kernels.visibility_triangle(records[r], r, target);
         pending = true;
         continue;

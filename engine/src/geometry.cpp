@@ -52,6 +52,7 @@ simd::SamplerState samplerFor(const Sampler& s, const RenderOptions& o) {
   simd::SamplerState r;
   r.wrap_s = o.force_repeat_trilinear ? simd::Wrap::kRepeat : wrap(s.wrap_s);
   r.wrap_t = o.force_repeat_trilinear ? simd::Wrap::kRepeat : wrap(s.wrap_t);
+  r.wrap_r = o.force_repeat_trilinear ? simd::Wrap::kRepeat : wrap(s.wrap_r);
   r.mag_linear = s.mag_linear;
   r.min_linear = s.min_linear;
   r.mip = s.mip == MipFilter::kNone ? simd::MipMode::kNone
@@ -116,9 +117,14 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
   for (const Light& l : scene.lights)
     if (l.type == LightType::kDirectional && !(glm::length(l.direction) > 0.0f))
       return Status::failure("light: a directional light has a zero direction");
-  for (size_t t = 0; t < scene.textures.size(); ++t)
-    if (scene.textures[t].levels.empty())
+  for (size_t t = 0; t < scene.textures.size(); ++t) {
+    const Texture& tex = scene.textures[t];
+    if (tex.levels.empty())
       return Status::failure("texture " + std::to_string(t) + " has no image (use makeTexture)");
+    if (tex.depth > 1 && (tex.levels.size() != 1 || tex.slice_height < 1 ||
+                          size_t(tex.levels[0].height) != size_t(tex.depth) * size_t((tex.slice_height + 3) & ~3)))
+      return Status::failure("texture " + std::to_string(t) + " is not a volume's layout (use makeVolumeTexture)");
+  }
   for (size_t m = 0; m < scene.materials.size(); ++m) {
     const Material& mat = scene.materials[m];
     for (const TextureRef* ref : {&mat.base_color_texture, &mat.normal_texture, &mat.shininess_texture}) {
@@ -139,6 +145,12 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
       return Status::failure("material " + std::to_string(m) + ": shininess_channel must be 0..3 (RGBA)");
     if (!std::isfinite(mat.shininess_bias) || !std::isfinite(mat.shininess_scale))
       return Status::failure("material " + std::to_string(m) + ": shininess_bias or shininess_scale is not finite");
+    auto volume = [&](const TextureRef& r) { return r.texture >= 0 && scene.textures[size_t(r.texture)].depth > 1; };
+    if (volume(mat.normal_texture) || volume(mat.shininess_texture))
+      return Status::failure("material " + std::to_string(m) + ": only the base colour texture can be a volume");
+    if (volume(mat.base_color_texture) && mat.base_color_texture.projected)
+      return Status::failure("material " + std::to_string(m) +
+                             ": a volume texture is read at projector * position undivided; projected must be false");
   }
 
   // Reuse the previous frame's tables (steady rendering allocates nothing).
@@ -150,6 +162,7 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
   f.lights.clear();
   f.tex_levels = std::move(tex_levels);
   f.tex_levels.resize(scene.textures.size());
+  f.tex_depth.resize(scene.textures.size());
   f.width = fb.width;
   f.height = fb.height;
   if (camera.use_matrices) {
@@ -187,7 +200,12 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
   for (size_t t = 0; t < scene.textures.size(); ++t) {
     std::vector<simd::TexLevel>& levels = f.tex_levels[t];
     levels.clear();
-    for (const MipLevel& l : scene.textures[t].levels) levels.push_back({l.rgba.data(), l.width, l.height});
+    const Texture& tex = scene.textures[t];
+    f.tex_depth[t] = tex.depth;
+    if (tex.depth > 1)  // a volume: its slices' size (simd::TextureView)
+      levels.push_back({tex.levels[0].rgba.data(), tex.levels[0].width, tex.slice_height});
+    else
+      for (const MipLevel& l : tex.levels) levels.push_back({l.rgba.data(), l.width, l.height});
   }
 
   draws->clear();
@@ -216,10 +234,12 @@ Status prepareFrame(const Scene& scene, const Camera& camera, const RenderOption
       const TextureRef& ref = d.material->base_color_texture;
       d.texcoord = ref.texcoord;
       const bool has_uv = !(ref.texcoord == 0 ? prim.uv0 : prim.uv1).empty();
-      if (ref.texture >= 0 && (has_uv || ref.projected)) {
+      const bool volume = ref.texture >= 0 && scene.textures[size_t(ref.texture)].depth > 1;
+      if (ref.texture >= 0 && (has_uv || ref.projected || volume)) {
         d.texture = ref.texture;
         d.sampler = samplerFor(ref.sampler, options);
-        d.projected = ref.projected;
+        d.projected = ref.projected || volume;
+        d.volume = volume;
         d.projector = ref.projector;
       }
       const TextureRef& normal = d.material->normal_texture;
@@ -264,6 +284,8 @@ DrawViews::DrawViews(const Frame& frame, const Scene& scene, const Draw& draw) {
   if (draw.texture >= 0) {
     const bool srgb = scene.textures[draw.texture].srgb && frame.srgb;
     base = viewOf(frame, draw.texture, srgb ? simd::srgbDecodeTable() : linear, draw.sampler);
+    base.depth = frame.tex_depth[size_t(draw.texture)];
+    base.slice_texels = int32_t(simd::paddedTexels(base.levels[0].width, base.levels[0].height));
   }
   if (draw.normal_texture >= 0) normal = viewOf(frame, draw.normal_texture, linear, draw.normal_sampler);
   if (draw.shininess_texture >= 0) shininess = viewOf(frame, draw.shininess_texture, linear, draw.shininess_sampler);
@@ -287,7 +309,8 @@ simd::DrawParams drawParams(const Frame& frame, const Draw& draw, const DrawView
   p.lighting = &frame.lighting;
   p.texture = draw.texture >= 0 ? &views.base : nullptr;
   p.uv_varying = draw.projected ? projectedSlot(frame) : draw.texcoord == 0 ? kUv0 : kUv1;
-  p.uv_projected = draw.projected;
+  p.uv_projected = draw.projected && !draw.volume;
+  p.volume = draw.volume;
   p.normal_texture = draw.normal_texture >= 0 ? &views.normal : nullptr;
   p.normal_uv_varying = draw.normal_texcoord == 0 ? kUv0 : kUv1;
   p.normal_scale = m.normal_scale;
@@ -335,14 +358,14 @@ void tangentVaryings(const Draw& draw, size_t i, ClipVertex* cv) {
   cv->v[kTangent + 3] = draw.mirrored ? -t.w : t.w;
 }
 
-// Projected draws: (s, t, q) = projector * (world position, 1) at projectedSlot(), once the
-// slot's own varyings (the normal, in flat and Gouraud shading) are used.
+// Projected draws: (s, t, q) = projector * (world position, 1) at projectedSlot() (a volume's
+// (s, t, r)), once the slot's own varyings (the normal, in flat and Gouraud shading) are used.
 void projectedVaryings(const Frame& frame, const Draw& draw, ClipVertex* cv) {
   const glm::vec4 p = draw.projector * glm::vec4(cv->v[kWorldPos], cv->v[kWorldPos + 1], cv->v[kWorldPos + 2], 1.0f);
   float* out = &cv->v[projectedSlot(frame)];
   out[0] = p.x;
   out[1] = p.y;
-  out[2] = p.w;
+  out[2] = draw.volume ? p.z : p.w;
 }
 
 // The vertex kernel's uniforms and input streams of a draw, from vertex `first` on.

@@ -117,7 +117,10 @@ struct Draw {
   int texture = -1;                // base colour texture index or -1
   int texcoord = 0;
   simd::SamplerState sampler;
-  bool projected = false;          // the base colour texture's uv from `projector` (TextureRef)
+  // The base colour texture's coordinates from `projector` (TextureRef): (s/q, t/q) when
+  // projected, (s, t, r) for a volume (then `projected` is set too: the same varying slots).
+  bool projected = false;
+  bool volume = false;
   glm::mat4 projector{1.0f};
   // Phong shading's normal map: texture index or -1 (none, or the primitive lacks tangents
   // or the texcoord set), its texcoord set and sampler.
@@ -144,6 +147,7 @@ struct Frame {
   float guard_x = 0, guard_y = 0;  // guard band half-extents in NDC
   // Texture views, one per scene texture, with mip level tables.
   std::vector<std::vector<simd::TexLevel>> tex_levels;
+  std::vector<int32_t> tex_depth;  // per scene texture: 1, or a volume's slices
 };
 
 // Where a frame's projected texture coordinates (s, t, q) live (simd/raster.h).

@@ -206,16 +206,19 @@ Status makeFromImage(const TextureImage& image, Texture* out) {
   if (stride < row)
     return Status::failure("texture image: row_stride " + std::to_string(image.row_stride) +
                            " is less than 4 * width (" + std::to_string(row) + ")");
+  if (image.depth < 0 || image.depth > 2048)
+    return Status::failure("texture image: depth " + std::to_string(image.depth) + " is outside 0..2048");
+  const int rows = image.height * (image.depth > 1 ? image.depth : 1);
   std::vector<uint8_t> packed;
   const uint8_t* src = image.pixels;
   if (stride != row) {
-    packed.resize(row * size_t(image.height));
-    for (int y = 0; y < image.height; ++y)
-      std::memcpy(&packed[row * size_t(y)], image.pixels + stride * size_t(y), row);
+    packed.resize(row * size_t(rows));
+    for (int y = 0; y < rows; ++y) std::memcpy(&packed[row * size_t(y)], image.pixels + stride * size_t(y), row);
     src = packed.data();
   }
-  return makeTexture(src, image.width, image.height, image.srgb, image.mips_in_linear_light,
-                     image.name ? image.name : "", out);
+  const char* name = image.name ? image.name : "";
+  if (image.depth > 1) return makeVolumeTexture(src, image.width, image.height, image.depth, image.srgb, name, out);
+  return makeTexture(src, image.width, image.height, image.srgb, image.mips_in_linear_light, name, out);
 }
 
 }  // namespace

@@ -98,4 +98,35 @@ Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
   return Status::success();
 }
 
+Status makeVolumeTexture(const uint8_t* rgba, int width, int height, int depth, bool srgb, std::string name,
+                         Texture* out) {
+  if (!rgba) return Status::failure("volume texture '" + name + "': no texels");
+  auto side = [](int n) { return n >= 1 && n <= 2048; };
+  if (!side(width) || !side(height) || !side(depth) || depth < 2)
+    return Status::failure("volume texture '" + name + "': size " + std::to_string(width) + "x" +
+                           std::to_string(height) + "x" + std::to_string(depth) +
+                           " needs sides in 1..2048 and a depth of at least 2 (makeTexture for one slice)");
+  const int slice_rows = (height + 3) & ~3;
+  if (simd::paddedTexels(width, height) * size_t(depth) > (size_t(1) << 28))
+    return Status::failure("volume texture '" + name + "': more than 2^28 texels");
+  Texture t;
+  t.name = std::move(name);
+  t.srgb = srgb;
+  t.mips_in_linear_light = false;
+  t.depth = depth;
+  t.slice_height = height;
+  MipLevel stack = emptyLevel(width, slice_rows * depth);
+  for (int z = 0; z < depth; ++z)
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x)
+        std::memcpy(stack.texel(x, z * slice_rows + y), rgba + ((size_t(z) * height + y) * width + x) * 4, 4);
+  t.levels.push_back(std::move(stack));
+  *out = std::move(t);
+  return Status::success();
+}
+
+const uint8_t* Texture::voxel(int x, int y, int z) const {
+  return levels[0].texel(x, z * ((slice_height + 3) & ~3) + y);
+}
+
 }  // namespace tessera

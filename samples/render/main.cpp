@@ -50,6 +50,9 @@ With no scene, renders the built-in demo scene.
   --shininess-map off|roughness
                            glTF files: each material's roughness texture sets the Phong
                            exponent per pixel, shininess x (1 - roughness) (off)
+  --solid-texture wood|checker
+                           carve every surface out of a built-in volume texture (64^3,
+                           fitted to the scene's bounding box) instead of its base colour map
   --crease DEG             crease angle for generated normals (60; 180 = smooth)
   --uv-map planar|cylindrical|spherical
                            replace every primitive's uv0 by generated coordinates fitted
@@ -103,6 +106,7 @@ struct Options {
   glm::vec3 attenuation{1, 0, 0};
   float crease = 60.0f;
   bool shininess_from_roughness = false;
+  int solid = -1;   // a tessera::SolidPattern, or -1: none
   int uv_map = -1;  // a tessera::UvMapping, or -1: the scene's own uv
   int frames = 0;
   int turntable = 0;
@@ -245,6 +249,8 @@ void parseArgs(const std::vector<std::string>& args, bool job_line, Options* out
       o.render.normal_maps = parseChoice<bool>(value(), a, {{"on", true}, {"off", false}});
     else if (!std::strcmp(a, "--shininess-map"))
       o.shininess_from_roughness = parseChoice<bool>(value(), a, {{"roughness", true}, {"off", false}});
+    else if (!std::strcmp(a, "--solid-texture"))
+      o.solid = parseChoice<int>(value(), a, {{"wood", int(SolidPattern::kWood)}, {"checker", int(SolidPattern::kChecker)}});
     else if (!std::strcmp(a, "--uv-map"))
       o.uv_map = parseChoice<int>(value(), a, {{"planar", int(UvMapping::kPlanar)}, {"cylindrical", int(UvMapping::kCylindrical)}, {"spherical", int(UvMapping::kSpherical)}});
     else if (!std::strcmp(a, "--crease")) {
@@ -355,15 +361,16 @@ struct LoadedScene {
 };
 
 // Scenes that load differently get different keys (crease angle, colour mode, shininess
-// maps and generated uv matter).
+// maps, generated uv and solid textures matter).
 std::string sceneKey(const Options& o) {
-  const std::string mode = (o.render.srgb ? ":srgb" : ":linear") + (o.uv_map >= 0 ? ":uv " + std::to_string(o.uv_map) : "");
+  const std::string mode = (o.render.srgb ? ":srgb" : ":linear") + (o.uv_map >= 0 ? ":uv " + std::to_string(o.uv_map) : "") +
+                           (o.solid >= 0 ? ":solid " + std::to_string(o.solid) : "");
   if (!o.scene_path.empty())
     return "file:" + o.scene_path + mode + ":crease " + std::to_string(o.crease) +
            (o.shininess_from_roughness ? ":shininess-map" : "");
   if (o.sphere) return "sphere:" + std::to_string(o.sphere) + mode;
   if (o.grid) return "grid:" + std::to_string(o.grid) + mode;
-  return "demo";
+  return "demo" + mode;  // (the demo's textures do not depend on the colour mode)
 }
 
 // Loads the scene `o` names; warnings go to stderr after `where` ("tessera-render" or FILE:LINE).
@@ -389,6 +396,10 @@ std::unique_ptr<LoadedScene> loadScene(const Options& o, const std::string& wher
   } else {
     ls->scene = makeDemoScene(&ls->own_camera);
     ls->has_own_camera = true;
+  }
+  if (o.solid >= 0) {
+    ls->scene.textures.push_back(makeSolidTexture(SolidPattern(o.solid)));
+    applySolidTexture(ls->scene, int(ls->scene.textures.size()) - 1);
   }
   if (o.uv_map >= 0) {
     const UvMapping mapping = UvMapping(o.uv_map);

@@ -59,7 +59,7 @@ template <class D>
 struct FragmentPart {
   hn::Vec<D> dl[3], sl[3];  // diffuse and specular light (RGB)
   hn::Vec<D> u, v;          // texture coordinates (textured draws)
-  hn::Vec<hn::RebindToSigned<D>> lod8;
+  hn::Vec<hn::RebindToSigned<D>> lod8;  // their LOD; a volume's r, as its bits (no LOD)
   hn::Vec<D> color[4];      // the kColor varyings (draws with vertex colours)
   explicit FragmentPart(D d)
       : dl{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, sl{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, u(hn::Zero(d)),
@@ -229,14 +229,18 @@ HWY_INLINE void FragmentLight(D d, const Tri& tri, const Perspective<D, Tri>& at
   }
 }
 
-// The lanes' uv and LOD (textured draws) and vertex colours (kChannels of them).
-// quads_in_lanes: as in ShadeSpan.
-template <size_t kChannels, class D, class Tri>
+// The lanes' uv and LOD (textured draws; kVolume: a volume's s, t, r) and vertex colours
+// (kChannels of them). quads_in_lanes: as in ShadeSpan.
+template <size_t kChannels, bool kVolume, class D, class Tri>
 HWY_INLINE void FragmentInputs(D d, const Tri& tri, const Perspective<D, Tri>& at, const DrawParams& p,
                                hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                bool quads_in_lanes, FragmentPart<D>* f) {
   auto varying = [&](int k) { return at.varying(d, tri, size_t(k)); };
-  if (p.texture && p.uv_projected)
+  if constexpr (kVolume) {
+    f->u = varying(p.uv_varying);
+    f->v = varying(p.uv_varying + 1);
+    f->lod8 = hn::BitCast(hn::RebindToSigned<D>(), varying(p.uv_varying + 2));
+  } else if (p.texture && p.uv_projected)
     ProjectedTextureCoords(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
   else if (p.texture)
     TextureCoords<false>(d, tri, at, *p.texture, p.uv_varying, px, py, quads_in_lanes, &f->u, &f->v, &f->lod8);
@@ -245,14 +249,17 @@ HWY_INLINE void FragmentInputs(D d, const Tri& tri, const Perspective<D, Tri>& a
 }
 
 // The lanes' albedo (kChannels of RGBA): base colour x texel x vertex colour.
-template <size_t kChannels, class D>
+template <size_t kChannels, bool kVolume, class D>
 HWY_INLINE void FragmentAlbedo(D d, const DrawParams& p, const FragmentPart<D>& f, hn::Mask<D> pass,
                                hn::Vec<D> albedo[4]) {
   const hn::RebindToUnsigned<D> du;
   for (int c = 0; c < 4; ++c) albedo[c] = hn::Set(d, p.base_color[c]);
   if (p.texture) {
     hn::Vec<decltype(du)> texel[4];
-    SampleTexture<kChannels>(d, *p.texture, TexelDecode(*p.texture), f.u, f.v, f.lod8, pass, texel);
+    if constexpr (kVolume)
+      SampleVolume<kChannels>(d, *p.texture, TexelDecode(*p.texture), f.u, f.v, hn::BitCast(d, f.lod8), texel);
+    else
+      SampleTexture<kChannels>(d, *p.texture, TexelDecode(*p.texture), f.u, f.v, f.lod8, pass, texel);
     for (size_t c = 0; c < kChannels; ++c) albedo[c] = hn::Mul(albedo[c], Unorm16ToFloat(d, texel[c]));
   }
   if (p.has_color)
@@ -281,6 +288,24 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> FragmentColor(D d, const DrawParams&
   return PackRgb8(d, p.srgb, color);
 }
 
+template <bool kOpaqueOnly, bool kVolume, class D, class Tri>
+HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
+                                 hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                 hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                 hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes);
+
+// ShadeSpan of draws with a volume texture: a separate instantiation, out of line, for
+// forward shading only. Volume code in the resolve (a call, a branch, another field, or this
+// instantiation behind a branch) made every draw's resolve 1-4 % slower (one thread: sphere
+// 64, grid 1000, DamagedHelmet, Duck).
+template <bool kOpaqueOnly, class D, class Tri>
+HWY_NOINLINE hn::Mask<D> VolumeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
+                                    hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
+                                    hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
+                                    hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
+  return ShadeSpan<kOpaqueOnly, true>(d, tri, p, pow, px, py, pass, dst, rgba, quads_in_lanes);
+}
+
 // shadeFragment() for the lanes in `pass` at pixels (px, py). Returns the lanes kept by the
 // alpha test and their colours in *rgba (dst: the current colours). quads_in_lanes: the
 // lanes are a BlockShape block, and each active lane's quad pixels are lanes evaluated with
@@ -291,21 +316,26 @@ HWY_INLINE hn::Vec<hn::RebindToUnsigned<D>> FragmentColor(D d, const DrawParams&
 // arithmetic overlaps the LOD's and the texel addresses' chains of dependent operations
 // (one thread, against the lighting after the fetch: Avocado -8 %, Duck and DamagedHelmet
 // -5 %, BoxTextured -4 %), where forward shading lights only the lanes that the alpha test
-// keeps. pow: PowOf(p.lighting->shininess) (read by Phong shading only).
-template <bool kOpaqueOnly, class D, class Tri>
+// keeps. pow: PowOf(p.lighting->shininess) (read by Phong shading only). Draws of volume
+// textures (p.volume) are shaded forward (never deferred: the resolve has no volume code), in
+// their own instantiation, kVolume, out of line (VolumeSpan).
+template <bool kOpaqueOnly, bool kVolume = false, class D, class Tri>
 HWY_INLINE hn::Mask<D> ShadeSpan(D d, const Tri& tri, const DrawParams& p, const PowOf& pow,
                                  hn::Vec<hn::RebindToSigned<D>> px, hn::Vec<hn::RebindToSigned<D>> py,
                                  hn::Mask<D> pass, hn::Vec<hn::RebindToUnsigned<D>> dst,
                                  hn::Vec<hn::RebindToUnsigned<D>>* rgba, bool quads_in_lanes) {
+  if constexpr (!kVolume && !kOpaqueOnly) {
+    if (p.volume) return VolumeSpan<kOpaqueOnly>(d, tri, p, pow, px, py, pass, dst, rgba, quads_in_lanes);
+  }
   // The resolve shades opaque draws only (kOpaqueOnly), whose alpha nothing reads: texture
   // fetch and vertex colours skip that channel there.
   constexpr size_t kAlbedo = kOpaqueOnly ? 3 : 4;
   const Perspective<D, Tri> at(d, tri, px, LaneDy(d, tri, py));
   FragmentPart<D> f(d);
-  FragmentInputs<kAlbedo>(d, tri, at, p, px, py, quads_in_lanes, &f);
+  FragmentInputs<kAlbedo, kVolume>(d, tri, at, p, px, py, quads_in_lanes, &f);
   if constexpr (kOpaqueOnly) FragmentLight(d, tri, at, p, pow, px, py, pass, quads_in_lanes, &f);
   hn::Vec<D> albedo[4];
-  FragmentAlbedo<kAlbedo>(d, p, f, pass, albedo);
+  FragmentAlbedo<kAlbedo, kVolume>(d, p, f, pass, albedo);
   hn::Mask<D> keep = pass;
   if (!kOpaqueOnly && p.alpha_mode == AlphaMode::kMask)
     keep = hn::AndNot(hn::Lt(albedo[3], hn::Set(d, p.alpha_cutoff)), keep);

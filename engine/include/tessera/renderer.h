@@ -217,6 +217,9 @@ struct TextureImage {
   // Average the mip chain in linear light (for sRGB textures): match FrameSettings::srgb.
   bool mips_in_linear_light = true;
   const char* name = nullptr;       // may be null
+  // 0 or 1: a 2D texture. > 1: a volume (makeVolumeTexture) of `depth` slices, each `height`
+  // rows, slice after slice (row_stride apart throughout); sides 1..2048.
+  int depth = 0;
 };
 
 // Appends a Texture made from `image` (copied, with its whole mip chain: makeTexture) and

@@ -35,6 +35,7 @@ struct Sampler {
   bool mag_linear = true;           // magnification: bilinear (true) or nearest
   bool min_linear = true;           // minification within a mip level
   MipFilter mip = MipFilter::kLinear;  // between mip levels (kLinear + min_linear = trilinear)
+  Wrap wrap_r = Wrap::kRepeat;      // volume textures' third axis
 };
 
 // An RGBA8 image with its mip chain. Level 0 is the image (row 0 = uv v 0, glTF's
@@ -64,6 +65,12 @@ struct Texture {
   // false when the bytes were averaged as they are (the GL rule for RGBA8 textures).
   bool mips_in_linear_light = true;
   std::vector<MipLevel> levels;
+  // A volume (depth > 1, makeVolumeTexture): `depth` slices of levels[0].width x
+  // slice_height texels, stacked in levels[0] (each slice's rows padded to a multiple of 4);
+  // one level, no mip chain. Reach texel (x, y, z) through voxel().
+  int depth = 1;
+  int slice_height = 0;
+  TESSERA_API const uint8_t* voxel(int x, int y, int z) const;
 };
 
 // Builds a Texture from width*height RGBA8 pixels (copied), with its whole mip chain.
@@ -71,6 +78,15 @@ struct Texture {
 // Returns an error for empty or oversized (> 32768) images or a short pixel array.
 TESSERA_API Status makeTexture(const uint8_t* rgba, int width, int height, bool srgb,
                    bool average_in_linear_light, std::string name, Texture* out);
+
+// Builds a volume texture from width*height*depth RGBA8 texels (copied: slice after slice,
+// each row by row; slice z is r = (z + 0.5) / depth). A volume is sampled at (s, t, r) =
+// the xyz of TextureRef::projector * (world position, 1) — a solid texture — nearest, or
+// trilinear between its 8 nearest texels when the sampler's mag filter is linear; it has no
+// mip chain. Errors: a side outside 1..2048, depth < 2 (use makeTexture), more than 2^28
+// texels, a short pixel array.
+TESSERA_API Status makeVolumeTexture(const uint8_t* rgba, int width, int height, int depth, bool srgb,
+                                     std::string name, Texture* out);
 
 struct TextureRef {
   int texture = -1;  // index into Scene::textures, -1 = none
@@ -214,5 +230,16 @@ TESSERA_API Scene makeDemoScene(Camera* camera = nullptr);
 // mips are averaged in linear light when srgb_mips (match RenderOptions::srgb).
 TESSERA_API Scene makePeerSphere(int n, bool srgb_mips = true);
 TESSERA_API Scene makePeerGrid(int n, bool srgb_mips = true);
+
+// Built-in solid textures (volumes of n^3 texels, sRGB colour; the same bytes on every
+// machine): wood, rings of light and dark grain around the volume's y axis, and a 3D
+// checkerboard of 8x8x8 cells.
+enum class SolidPattern : uint8_t { kWood, kChecker };
+TESSERA_API Texture makeSolidTexture(SolidPattern pattern, int n = 64);
+// Gives every primitive of `scene` the volume texture `texture` (an index into
+// scene.textures) as its base colour texture, read through the map that fits the scene's
+// bounding box (sceneBounds) into [0, 1]^3 — a solid texture carved by the surfaces. Each
+// material keeps its factor; primitives without one get a white material.
+TESSERA_API void applySolidTexture(Scene& scene, int texture);
 
 }  // namespace tessera

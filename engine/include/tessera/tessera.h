@@ -327,6 +327,7 @@ typedef struct tessera_material_desc {
   int32_t shininess_channel;  /* 0..3: R, G, B, A; 0 */
   float shininess_bias;       /* 0 */
   float shininess_scale;      /* 1 */
+  int32_t wrap_r;             /* TESSERA_WRAP_REPEAT: a volume texture's third axis */
 } tessera_material_desc;
 
 typedef struct tessera_texture_desc {
@@ -337,6 +338,9 @@ typedef struct tessera_texture_desc {
   int32_t srgb;                  /* 1: RGB is sRGB colour (glTF base colour); 0: linear data */
   int32_t mips_in_linear_light;  /* 1: average the mip chain in linear light (match srgb) */
   const char* name;              /* NULL or a name */
+  int32_t depth;                 /* 0 or 1: 2D; > 1: a volume (solid texture) of depth slices,
+                                    each height rows, slice after slice; sides 1..2048; sampled at
+                                    (s, t, r) = xyz of the material's projector * (world position, 1) */
 } tessera_texture_desc;
 
 typedef struct tessera_light {

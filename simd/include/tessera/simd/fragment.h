@@ -2,7 +2,8 @@
 // of the raster kernel (raster-inl.h), which reproduces it lane by lane.
 //
 //   interp    : 1/w plane, one division, every varying/w plane times w
-//   texture   : uv at the 2x2 quad's pixels -> derivatives -> LOD -> filtered texel
+//   texture   : uv at the 2x2 quad's pixels -> derivatives -> LOD -> filtered texel (volumes:
+//               (s, t, r) at the pixel -> filtered texel)
 //   albedo    : base colour factor * texel * vertex colour; alpha test
 //   lighting  : D and S from the face (flat), the vertices (Gouraud) or the pixel (Phong,
 //               its normal perturbed by the normal map and its exponent from the
@@ -81,6 +82,15 @@ inline Texel16 fragmentTexel(const TriangleSetup& t, const TextureView& view, in
   return sampleTexture(view, uv[0], uv[1], lod8);
 }
 
+// The texel of volume `view` at pixel (px, py), (s, t, r) from varyings k.
+inline Texel16 fragmentVolumeTexel(const TriangleSetup& t, const TextureView& view, int32_t k, int32_t px,
+                                   int32_t py) {
+  const float dx = pixelDx(t, px), dy = pixelDy(t, py);
+  const float w = 1.0f / evalPlane(t.inv_w, dx, dy);
+  return sampleVolume(view, evalPlane(t.attr[k], dx, dy) * w, evalPlane(t.attr[k + 1], dx, dy) * w,
+                      evalPlane(t.attr[k + 2], dx, dy) * w);
+}
+
 // Shades pixel (px, py) of triangle t over the current colour `dst` (RGBA8, R low byte).
 // Returns false when the alpha test discards the fragment; else *out is the new colour.
 inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t px, int32_t py,
@@ -91,7 +101,8 @@ inline bool shadeFragment(const TriangleSetup& t, const DrawParams& p, int32_t p
 
   float albedo[4] = {p.base_color[0], p.base_color[1], p.base_color[2], p.base_color[3]};
   if (p.texture) {
-    const Texel16 texel = fragmentTexel(t, *p.texture, p.uv_varying, p.uv_projected, px, py);
+    const Texel16 texel = p.volume ? fragmentVolumeTexel(t, *p.texture, p.uv_varying, px, py)
+                                   : fragmentTexel(t, *p.texture, p.uv_varying, p.uv_projected, px, py);
     for (int c = 0; c < 4; ++c) albedo[c] = albedo[c] * unorm16ToFloat(texel.c[c]);
   }
   if (p.has_color)

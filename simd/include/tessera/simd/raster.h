@@ -86,6 +86,9 @@ struct DrawParams {
   // Projective texturing: the texture's uv are (s/q, t/q) of varyings uv_varying .. + 2,
   // divided per pixel.
   bool uv_projected = false;
+  // A volume texture (TextureView::depth > 1): sampled at (s, t, r) of varyings
+  // uv_varying .. + 2, without division and without LOD (sampleVolume).
+  bool volume = false;
   // Phong shading's normal map (perturbNormal, shade.h), null: none; its uv and its x/y scale.
   const TextureView* normal_texture = nullptr;
   int32_t normal_uv_varying = kUv0;
