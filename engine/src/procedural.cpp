@@ -88,6 +88,7 @@ Scene makePeerGrid(int n, bool srgb_mips) {
 }
 
 Texture makeSolidTexture(SolidPattern pattern, int n) {
+  n = n < 2 ? 2 : n > 256 ? 256 : n;
   std::vector<uint8_t> texels(size_t(n) * n * n * 4);
   for (int z = 0; z < n; ++z)
     for (int y = 0; y < n; ++y)
@@ -113,7 +114,7 @@ Texture makeSolidTexture(SolidPattern pattern, int n) {
   Texture out;
   const Status s = makeVolumeTexture(texels.data(), n, n, n, /*srgb=*/true,
                                      pattern == SolidPattern::kWood ? "wood" : "checker", &out);
-  (void)s;  // n in 2..2048 cannot fail
+  (void)s;  // n in 2..256 cannot fail
   return out;
 }
 

@@ -231,9 +231,9 @@ TESSERA_API Scene makeDemoScene(Camera* camera = nullptr);
 TESSERA_API Scene makePeerSphere(int n, bool srgb_mips = true);
 TESSERA_API Scene makePeerGrid(int n, bool srgb_mips = true);
 
-// Built-in solid textures (volumes of n^3 texels, sRGB colour; the same bytes on every
-// machine): wood, rings of light and dark grain around the volume's y axis, and a 3D
-// checkerboard of 8x8x8 cells.
+// Built-in solid textures (volumes of n^3 texels, n clamped to 2..256, sRGB colour; the
+// same bytes on every machine): wood, rings of light and dark grain around the volume's y
+// axis, and a 3D checkerboard of 8x8x8 cells.
 enum class SolidPattern : uint8_t { kWood, kChecker };
 TESSERA_API Texture makeSolidTexture(SolidPattern pattern, int n = 64);
 // Gives every primitive of `scene` the volume texture `texture` (an index into
